@@ -1,0 +1,78 @@
+"""Paired source/target robot morphologies for cross-domain policy transfer.
+
+Importing this package registers the Gymnasium IDs below and the built-in pairs::
+
+    import gymnasium as gym
+    import morphtransfer_envs
+
+    env = gym.make("MorphTransfer/HalfCheetah3Leg-v0")
+    pair = morphtransfer_envs.get_pair("halfcheetah-3leg")
+
+Every observation starts with the agent's 2D coordinates (``obs[0:2]``); pass
+``coordinates=False`` to ``gym.make`` to drop them.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from morphtransfer_envs.pairs import (
+    ENTRY_POINT_GROUP,
+    Pair,
+    get_pair,
+    list_pairs,
+    plugin_errors,
+    register_pair,
+    reload_plugins,
+)
+
+__version__ = "0.1.0"
+
+NAMESPACE = "MorphTransfer"
+EPISODE_STEPS = 1000
+
+#: Gymnasium ID -> keyword arguments of :func:`morphtransfer_envs.locomotion.make_locomotion_env`.
+LOCOMOTION_ENVS: dict[str, dict] = {
+    f"{NAMESPACE}/HalfCheetah-v0": {"base": "HalfCheetah", "coordinate_axes": (0, 2)},
+    f"{NAMESPACE}/HalfCheetah3Leg-v0": {"base": "HalfCheetah", "xml": "half_cheetah_3leg.xml", "coordinate_axes": (0, 2)},
+    f"{NAMESPACE}/Swimmer-v0": {"base": "Swimmer", "coordinate_axes": (0, 1)},
+    f"{NAMESPACE}/Swimmer4Link-v0": {"base": "Swimmer", "xml": "swimmer_4link.xml", "coordinate_axes": (0, 1)},
+    f"{NAMESPACE}/Ant-v0": {"base": "Ant", "coordinate_axes": (0, 1)},
+    f"{NAMESPACE}/Ant5Leg-v0": {"base": "Ant", "xml": "ant_5leg.xml", "coordinate_axes": (0, 1)},
+}
+
+BUILTIN_PAIRS = [
+    Pair("halfcheetah-3leg", f"{NAMESPACE}/HalfCheetah-v0", f"{NAMESPACE}/HalfCheetah3Leg-v0",
+         config="halfcheetah-3leg", description="HalfCheetah -> HalfCheetah with a second back leg"),
+    Pair("swimmer-4link", f"{NAMESPACE}/Swimmer-v0", f"{NAMESPACE}/Swimmer4Link-v0",
+         config="swimmer-4link", description="3-link Swimmer -> 4-link Swimmer"),
+    Pair("ant-5leg", f"{NAMESPACE}/Ant-v0", f"{NAMESPACE}/Ant5Leg-v0",
+         config="ant-5leg", description="4-legged Ant -> 5-legged Ant"),
+]
+
+
+def _register() -> None:
+    for env_id, kwargs in LOCOMOTION_ENVS.items():
+        if env_id not in gym.registry:
+            gym.register(
+                id=env_id,
+                entry_point="morphtransfer_envs.locomotion:make_locomotion_env",
+                kwargs=dict(kwargs),
+                max_episode_steps=EPISODE_STEPS,
+            )
+    for pair in BUILTIN_PAIRS:
+        register_pair(pair)
+
+
+_register()
+
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "LOCOMOTION_ENVS",
+    "Pair",
+    "get_pair",
+    "list_pairs",
+    "plugin_errors",
+    "register_pair",
+    "reload_plugins",
+]
