@@ -41,6 +41,13 @@ LOCOMOTION_ENVS: dict[str, dict] = {
     f"{NAMESPACE}/Ant5Leg-v0": {"base": "Ant", "xml": "ant_5leg.xml", "coordinate_axes": (0, 1)},
 }
 
+#: A synthetic pair with a known ground-truth correspondence (tests, sanity checks).
+SYNTHETIC_ENVS: dict[str, dict] = {
+    f"{NAMESPACE}/PointMass-v0": {"entry_point": "morphtransfer_envs.synthetic:PointMassEnv"},
+    f"{NAMESPACE}/PointMassLinear-v0": {"entry_point": "morphtransfer_envs.synthetic:make_point_mass_linear"},
+}
+SYNTHETIC_EPISODE_STEPS = 50
+
 BUILTIN_PAIRS = [
     Pair("halfcheetah-3leg", f"{NAMESPACE}/HalfCheetah-v0", f"{NAMESPACE}/HalfCheetah3Leg-v0",
          config="halfcheetah-3leg", description="HalfCheetah -> HalfCheetah with a second back leg"),
@@ -48,6 +55,8 @@ BUILTIN_PAIRS = [
          config="swimmer-4link", description="3-link Swimmer -> 4-link Swimmer"),
     Pair("ant-5leg", f"{NAMESPACE}/Ant-v0", f"{NAMESPACE}/Ant5Leg-v0",
          config="ant-5leg", description="4-legged Ant -> 5-legged Ant"),
+    Pair("pointmass-linear", f"{NAMESPACE}/PointMass-v0", f"{NAMESPACE}/PointMassLinear-v0",
+         config="pointmass-linear", description="synthetic: point mass -> linearly mixed point mass (known answer)"),
 ]
 
 
@@ -60,6 +69,9 @@ def _register() -> None:
                 kwargs=dict(kwargs),
                 max_episode_steps=EPISODE_STEPS,
             )
+    for env_id, spec in SYNTHETIC_ENVS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=spec["entry_point"], max_episode_steps=SYNTHETIC_EPISODE_STEPS)
     for pair in BUILTIN_PAIRS:
         register_pair(pair)
 

@@ -1,0 +1,119 @@
+"""A tiny synthetic pair with a known correspondence, for tests and sanity checks.
+
+``PointMassEnv`` is a 2D point mass with different gains and damping per axis (so
+that no rotation or reflection of the plane is a symmetry of its dynamics).
+``LinearlyMappedEnv`` turns it into a "different robot" whose observation is
+``y = [p, W x]`` (the true position first, then an invertible linear mix of the whole
+state) and whose action is a permutation and scaling of the source's. The ground
+truth maps are therefore known: ``G*(y) = W^-1 y[2:]`` and ``H*(x, a) = S a[perm]``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+
+class PointMassEnv(gym.Env):
+    """Drive a point mass to a goal, with lopsided thrusters and a current.
+
+    Observation (px, py, vx, vy), action in [-1, 1]^2, reward ``-||p - goal||``. Each
+    axis has its own gain and damping, and pushes harder forwards than backwards
+    (``backward`` is the ratio); a current drifts the mass along +x. So every state
+    dimension has its own skewed distribution under random actions and the
+    correspondence to a linearly mapped copy is identifiable from unpaired states
+    (a symmetric point mass would admit rotations and reflections).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, gains=(1.0, 0.6), damping=(0.8, 0.6), backward=(0.3, 0.5), current: float = 0.2,
+                 goal=(1.5, 0.5), dt: float = 0.1):
+        self.gains, self.damping, self.backward = np.asarray(gains), np.asarray(damping), np.asarray(backward)
+        self.dims = len(self.gains)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(2 * self.dims,), dtype=np.float64)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(self.dims,), dtype=np.float32)
+        self.drift = np.zeros(self.dims)
+        self.drift[0] = current
+        self.dt, self.goal = dt, np.asarray(goal)
+        self.state = np.zeros(2 * self.dims)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        position = self.np_random.uniform(0.0, 0.3, size=self.dims)
+        self.state = np.concatenate([position, np.zeros(self.dims)])
+        return self.state.copy(), {}
+
+    def step(self, action):
+        action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        thrust = self.gains * np.where(action > 0, action, self.backward * action)
+        d = self.dims
+        velocity = self.damping * self.state[d:] + (thrust + self.drift) * self.dt * 10
+        position = self.state[:d] + velocity * self.dt
+        self.state = np.concatenate([position, velocity])
+        reward = -float(np.linalg.norm(position - self.goal))
+        return self.state.copy(), reward, False, False, {}
+
+
+class LinearlyMappedEnv(gym.Wrapper):
+    """The point mass seen as another robot: ``y = [p, W x]``, ``u = S a[perm]``."""
+
+    def __init__(self, env: gym.Env, seed: int = 0, mixing: str = "permutation"):
+        super().__init__(env)
+        rng = np.random.default_rng(seed)
+        n = env.observation_space.shape[0]
+        if mixing == "permutation":  # signed, scaled permutation of the state dims
+            self.W = np.zeros((n, n))
+            self.W[np.arange(n), rng.permutation(n)] = rng.choice([-1.0, 1.0], n) * rng.uniform(0.5, 2.0, n)
+        elif mixing == "dense":
+            while True:  # a well-conditioned random mixing matrix
+                self.W = rng.normal(size=(n, n))
+                if np.linalg.cond(self.W) < 10:
+                    break
+        else:
+            raise ValueError(f"mixing must be 'permutation' or 'dense', got {mixing!r}")
+        self.k = env.action_space.shape[0]  # number of coordinates (= action dims)
+        self.perm = np.arange(self.k)[::-1].copy()
+        self.scale = np.array([-2.0, 0.5, 1.5][: self.k])  # a sign flip, a shrink, a stretch
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(n + self.k,), dtype=np.float64)
+        high = np.abs(self.scale).astype(np.float32)
+        self.action_space = gym.spaces.Box(-high, high, dtype=np.float32)
+
+    def _obs(self, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[: self.k], self.W @ x])
+
+    def true_source_state(self, y: np.ndarray) -> np.ndarray:
+        """G*(y): the source state that ``y`` corresponds to."""
+        return np.linalg.solve(self.W, np.asarray(y)[..., self.k :].T).T
+
+    def true_target_action(self, a: np.ndarray) -> np.ndarray:
+        """H*(a): the target action that does what source action ``a`` does."""
+        return self.scale * np.asarray(a)[..., self.perm]
+
+    def reset(self, **kwargs):
+        x, info = self.env.reset(**kwargs)
+        return self._obs(x), info
+
+    def step(self, u):
+        a = np.empty(self.k)
+        a[self.perm] = np.asarray(u, dtype=np.float64) / self.scale
+        x, r, te, tr, info = self.env.step(a)
+        return self._obs(x), r, te, tr, info
+
+
+def make_point_mass_linear(seed: int = 0, mixing: str = "permutation", **kwargs: Any) -> gym.Env:
+    return LinearlyMappedEnv(PointMassEnv(**kwargs), seed=seed, mixing=mixing)
+
+
+class PointMassController:
+    """A hand-written source policy (PD control to the goal) with SB3's ``predict``."""
+
+    def __init__(self, goal=(1.5, 0.5), kp: float = 1.5, kd: float = 1.0, feedforward=(-0.3, 0.0)):
+        self.goal, self.kp, self.kd, self.feedforward = np.asarray(goal), kp, kd, np.asarray(feedforward)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(observation)
+        command = -self.kp * (obs[..., :2] - self.goal) - self.kd * obs[..., 2:4] + self.feedforward
+        return np.clip(command, -1.0, 1.0).astype(np.float32), None
