@@ -1,0 +1,336 @@
+"""Typed configuration objects, loaded from the YAML files in ``configs/``.
+
+Unknown keys are an error, so a typo in a YAML file never silently falls back to a
+default.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+
+T = TypeVar("T")
+
+
+def from_dict(cls: type[T], data: dict[str, Any], where: str = "") -> T:
+    """Build dataclass ``cls`` from ``data``, recursing into nested dataclasses."""
+    if not isinstance(data, dict):
+        raise TypeError(f"{where or cls.__name__}: expected a mapping, got {type(data).__name__}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        raise ValueError(f"{where or cls.__name__}: unknown key(s) {unknown}; allowed: {sorted(fields)}")
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for name, value in data.items():
+        sub = _NESTED.get((cls.__name__, name))
+        key = f"{where or cls.__name__}.{name}"
+        kwargs[name] = from_dict(sub, value, key) if sub else _coerce(value, hints[name], key)
+    return cls(**kwargs)
+
+
+def _coerce(value: Any, hint: Any, where: str) -> Any:
+    """Check ``value`` against a field's type; read numbers written as strings (YAML's ``1e-4``)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        hint = next(a for a in args if a is not type(None))
+        origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if hint in (float, int):
+        try:
+            number = float(value) if not isinstance(value, bool) else None
+        except (TypeError, ValueError):
+            number = None
+        if number is None or (hint is int and number != int(number)):
+            raise TypeError(f"{where}: expected {'an integer' if hint is int else 'a number'}, got {value!r}")
+        return int(number) if hint is int else number
+    if hint is bool and not isinstance(value, bool):
+        raise TypeError(f"{where}: expected true/false, got {value!r}")
+    if hint is str and not isinstance(value, str):
+        raise TypeError(f"{where}: expected a string, got {value!r}")
+    if origin is list:
+        if not isinstance(value, (list, tuple)):
+            raise TypeError(f"{where}: expected a list, got {value!r}")
+        return [_coerce(v, args[0], f"{where}[{i}]") for i, v in enumerate(value)] if args else list(value)
+    if origin is dict and not isinstance(value, dict):
+        raise TypeError(f"{where}: expected a mapping, got {value!r}")
+    return value
+
+
+def to_dict(obj: Any) -> dict[str, Any]:
+    """Plain-dict form of a config dataclass (for YAML/JSON and checkpoints)."""
+    return dataclasses.asdict(obj)
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"config file not found: {path}")
+    with path.open() as fh:
+        data = yaml.safe_load(fh) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a YAML mapping at the top level")
+    return data
+
+
+# --------------------------------------------------------------------------- sources
+
+
+@dataclass
+class SourceConfig:
+    """How to train a source policy with Stable-Baselines3 (``configs/sources/*.yaml``).
+
+    Attributes:
+        env_id: Gymnasium ID of the env to train in.
+        algo: SB3 algorithm name (``td3``, ``sac``, ``ppo``).
+        total_steps: environment steps to train for.
+        seed: seed of the algorithm and of the training env.
+        checkpoint_every: steps between checkpoints (model + replay buffer).
+        eval_episodes: episodes of the final evaluation.
+        eval_seed: first seed of the evaluation episodes (distinct from ``seed``).
+        drop_coordinates: feed the policy the observation without ``obs[0:2]``,
+            the agent's absolute 2D coordinates, which grow without bound.
+        action_noise_std: std of Gaussian exploration noise (off-policy algorithms).
+        hyperparams: keyword arguments passed to the SB3 algorithm's constructor.
+    """
+
+    env_id: str
+    algo: str = "td3"
+    total_steps: int = 300_000
+    seed: int = 0
+    checkpoint_every: int = 25_000
+    eval_episodes: int = 10
+    eval_seed: int = 10_000
+    drop_coordinates: bool = True
+    action_noise_std: float = 0.1
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+
+
+def source_config_path(env_id: str) -> Path:
+    """``configs/sources/<Name>-v0.yaml`` for ``MorphTransfer/<Name>-v0``."""
+    return CONFIG_DIR / "sources" / f"{env_id.split('/')[-1]}.yaml"
+
+
+def load_source_config(env_id_or_path: str, **overrides: Any) -> SourceConfig:
+    """Load the source-training config of an env ID (or from a YAML path)."""
+    path = Path(env_id_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = source_config_path(env_id_or_path)
+        if not path.exists():
+            known = sorted(p.stem for p in (CONFIG_DIR / "sources").glob("*.yaml"))
+            raise FileNotFoundError(f"no source-training config for {env_id_or_path!r} ({path}); known: {known}")
+    data = load_yaml(path)
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    return from_dict(SourceConfig, data, str(path))
+
+
+#: (dataclass name, field) -> nested dataclass type, for :func:`from_dict`.
+_NESTED: dict[tuple[str, str], type] = {}
+
+
+# --------------------------------------------------------------------------- transfer
+
+
+@dataclass
+class DataConfig:
+    """Unpaired random-action datasets (one per domain).
+
+    Attributes:
+        episodes: random-action episodes collected in each domain.
+        max_episode_steps: cap on an episode's length (``None``: the env's own limit).
+        seed: base seed; episode ``i`` of a domain is seeded ``seed + i``.
+        workers: worker processes for collection (results do not depend on it).
+        holdout_fraction: share of episodes kept out of training, for the
+            reward-free model-selection criterion.
+        std_floor: per-dimension std below this is replaced by 1 when normalising
+            (constant dimensions would otherwise blow up).
+    """
+
+    episodes: int = 1000
+    max_episode_steps: int | None = None
+    seed: int = 0
+    workers: int = 2
+    holdout_fraction: float = 0.05
+    std_floor: float = 1e-3
+
+
+@dataclass
+class NetConfig:
+    """Sizes of the networks (hidden layers of each MLP)."""
+
+    map_hidden: list[int] = field(default_factory=lambda: [256, 256])
+    action_map_hidden: list[int] = field(default_factory=lambda: [256, 256])
+    discriminator_hidden: list[int] = field(default_factory=lambda: [256, 256])
+    inverse_hidden: list[int] = field(default_factory=lambda: [256, 256])
+    min_std: float = 0.01
+    max_std: float = 1.0
+
+
+@dataclass
+class InverseDynamicsConfig:
+    """Supervised training of the frozen inverse-dynamics models (Eq. 8-9)."""
+
+    steps: int = 20_000
+    batch_size: int = 256
+    lr: float = 1e-3
+    #: fractions of ``steps`` at which the learning rate is halved (reference: epochs 3, 7 of 10)
+    lr_halve_at: list[float] = field(default_factory=lambda: [0.3, 0.7])
+
+
+@dataclass
+class LossWeights:
+    """Weights of the loss terms (lambda1 scales the first three, lambda2 the effect)."""
+
+    adversarial: float = 10.0
+    state_cycle: float = 50.0
+    effect: float = 50.0
+
+
+@dataclass
+class TrainConfig:
+    """The alternating schedule of Algorithm 2 and its optimisers.
+
+    Attributes:
+        iterations: outer iterations ``e``.
+        phase1_steps: gradient steps with lambda2 = 0 (adversarial + state cycle).
+        phase2_steps: gradient steps with lambda1 = 0 (effect cycle-consistency).
+        batch_size: transitions per domain per step.
+        lr_maps: Adam learning rate of F, G, H, P.
+        lr_discriminators: Adam learning rate of D_X, D_Y.
+        adam_betas: Adam's betas for maps and discriminators ((0.5, 0.999) is the usual
+            choice for adversarial training, as in CycleGAN).
+        adversarial_loss: ``"lsgan"`` (least squares, as the public code) or ``"gan"``
+            (the log loss of Eq. 4-5).
+        log_every: steps between host syncs for logging and the NaN check.
+        select_every: steps between reward-free selection evaluations in phase 2.
+        phase2_state_lr_scale: learning-rate factor of F and G in phase 2, where the
+            effect loss back-propagates into them (1: the paper; 0: F and G fixed).
+    """
+
+    iterations: int = 3
+    phase1_steps: int = 7000
+    phase2_steps: int = 7000
+    batch_size: int = 32
+    lr_maps: float = 1e-4
+    lr_discriminators: float = 1e-3
+    adam_betas: list[float] = field(default_factory=lambda: [0.5, 0.999])
+    adversarial_loss: str = "lsgan"
+    weights: LossWeights = field(default_factory=LossWeights)
+    log_every: int = 500
+    select_every: int = 1000
+    phase2_state_lr_scale: float = 1.0
+    threads: int = 0  # torch threads; 0 keeps torch's default
+
+
+@dataclass
+class SelectionConfig:
+    """How the final maps are chosen among the checkpoints of phase 2.
+
+    ``criterion``: ``"unpaired"`` (held-out state cycle + effect losses, no reward
+    used: the default, as the paper's claim needs) or ``"target-return"`` (return of
+    the transferred source policy in the target env: the public code's behaviour, an
+    oracle that uses target rewards, reported as such) or ``"last"``.
+    """
+
+    criterion: str = "unpaired"
+    target_return_episodes: int = 3
+
+
+@dataclass
+class EvalConfig:
+    """Evaluation of a transferred policy."""
+
+    episodes: int = 10
+    seed: int = 1000
+    deterministic: bool = True
+
+
+@dataclass
+class TransferConfig:
+    """Everything that defines one transfer run of a pair (``configs/<pair>.yaml``)."""
+
+    pair: str = ""
+    method: str = "ecc"
+    seed: int = 0
+    data: DataConfig = field(default_factory=DataConfig)
+    nets: NetConfig = field(default_factory=NetConfig)
+    inverse_dynamics: InverseDynamicsConfig = field(default_factory=InverseDynamicsConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+    selection: SelectionConfig = field(default_factory=SelectionConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+
+
+_NESTED.update(
+    {
+        ("TransferConfig", "data"): DataConfig,
+        ("TransferConfig", "nets"): NetConfig,
+        ("TransferConfig", "inverse_dynamics"): InverseDynamicsConfig,
+        ("TransferConfig", "train"): TrainConfig,
+        ("TransferConfig", "selection"): SelectionConfig,
+        ("TransferConfig", "eval"): EvalConfig,
+        ("TrainConfig", "weights"): LossWeights,
+    }
+)
+
+
+def deep_update(base: dict[str, Any], overlay: dict[str, Any]) -> dict[str, Any]:
+    """Recursively merge ``overlay`` into a copy of ``base``."""
+    out = dict(base)
+    for key, value in overlay.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_update(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """``["train.phase1_steps=500", "method=ecc-nosym"]`` -> nested dict (values read as YAML)."""
+    result: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"override {item!r} must look like key.sub=value")
+        key, raw = item.split("=", 1)
+        node = result
+        parts = key.strip().split(".")
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node[parts[-1]] = yaml.safe_load(raw)
+    return result
+
+
+def transfer_config_path(name: str) -> Path:
+    return CONFIG_DIR / f"{name}.yaml"
+
+
+def load_transfer_config(
+    pair_or_path: str, overlays: list[str | Path] | None = None, overrides: list[str] | None = None
+) -> TransferConfig:
+    """Load ``configs/<pair>.yaml`` (or a YAML path), then overlay files, then ``key=value``s."""
+    path = Path(pair_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = transfer_config_path(pair_or_path)
+        if not path.exists():
+            known = sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
+            raise FileNotFoundError(f"no transfer config for {pair_or_path!r} ({path}); known: {known}")
+    data = load_yaml(path)
+    for overlay in overlays or []:
+        overlay_path = Path(overlay)
+        if not overlay_path.suffix:
+            overlay_path = CONFIG_DIR / "presets" / f"{overlay}.yaml"
+        data = deep_update(data, load_yaml(overlay_path))
+    data = deep_update(data, parse_overrides(overrides or []))
+    return from_dict(TransferConfig, data, str(path))
+
+
+def transfer_config_from_dict(data: dict[str, Any]) -> TransferConfig:
+    return from_dict(TransferConfig, data, "TransferConfig")

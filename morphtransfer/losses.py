@@ -1,0 +1,73 @@
+"""The paper's loss terms, one small pure function each.
+
+Equation numbers are those of the paper (``shared/paper/effect_cycle_consistency.tex``)
+counted in order; the LaTeX label is given too, as it is unambiguous. All functions
+return a scalar mean over the batch.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch.nn import functional as F_
+
+
+def adversarial_discriminator_loss(real_logits: torch.Tensor, fake_logits: torch.Tensor, kind: str = "lsgan") -> torch.Tensor:
+    """The discriminator's side of L_adv: tell real states from translated ones.
+
+    Eq. 4-5 (eq:1, eq:2): max_D E[log D(real)] + E[log(1 - D(fake))], written as a
+    loss to minimise; ``"lsgan"`` is the least-squares variant the public code uses:
+    E[(D(real) - 1)^2] + E[D(fake)^2].
+    """
+    if kind == "gan":
+        return F_.binary_cross_entropy_with_logits(real_logits, torch.ones_like(real_logits)) + F_.binary_cross_entropy_with_logits(
+            fake_logits, torch.zeros_like(fake_logits)
+        )
+    if kind == "lsgan":
+        return ((real_logits - 1) ** 2).mean() + (fake_logits**2).mean()
+    raise ValueError(f"unknown adversarial loss {kind!r}; use 'gan' or 'lsgan'")
+
+
+def adversarial_generator_loss(fake_logits: torch.Tensor, kind: str = "lsgan") -> torch.Tensor:
+    """The state map's side of L_adv: make translated states look real.
+
+    Eq. 4-5 (eq:1, eq:2), min over the map, in the non-saturating form
+    -E[log D(fake)] (``"gan"``) or E[(D(fake) - 1)^2] (``"lsgan"``).
+    """
+    if kind == "gan":
+        return F_.binary_cross_entropy_with_logits(fake_logits, torch.ones_like(fake_logits))
+    if kind == "lsgan":
+        return ((fake_logits - 1) ** 2).mean()
+    raise ValueError(f"unknown adversarial loss {kind!r}; use 'gan' or 'lsgan'")
+
+
+def l1(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """E[||a - b||_1]: the L1 norm over the last axis, averaged over the batch."""
+    return (a - b).abs().sum(dim=-1).mean()
+
+
+def state_cycle_loss(x: torch.Tensor, x_cycled: torch.Tensor, y: torch.Tensor, y_cycled: torch.Tensor) -> torch.Tensor:
+    """Eq. 6 (eq:3): L_cyc = E||x - G(F(x))||_1 + E||y - F(G(y))||_1."""
+    return l1(x, x_cycled) + l1(y, y_cycled)
+
+
+def inverse_dynamics_loss(action: torch.Tensor, mean: torch.Tensor, std: torch.Tensor, noise: torch.Tensor | None = None) -> torch.Tensor:
+    """Eq. 8-9 (eq:inverse_train1/2): E||a_t - (mu + eps * sigma)||_1, eps ~ N(0, I)."""
+    if noise is None:
+        noise = torch.randn_like(mean)
+    return l1(action, mean + noise * std)
+
+
+def gaussian_kl(mean_p: torch.Tensor, std_p: torch.Tensor, mean_q: torch.Tensor, std_q: torch.Tensor) -> torch.Tensor:
+    """KL(N(mean_p, std_p^2) || N(mean_q, std_q^2)) of diagonal Gaussians, summed over dims."""
+    var_p, var_q = std_p**2, std_q**2
+    kl = torch.log(std_q / std_p) + (var_p + (mean_p - mean_q) ** 2) / (2 * var_q) - 0.5
+    return kl.sum(dim=-1)
+
+
+def effect_cycle_loss(inverse_mean: torch.Tensor, inverse_std: torch.Tensor, map_mean: torch.Tensor, map_std: torch.Tensor) -> torch.Tensor:
+    """Eq. 7 (eq:act_mapping_train): L_eff(F, H) = KL(T^inv_Y(F(x_t), F(x_t+1)) || H(x_t, a_t)).
+
+    The same function gives L_eff(G, P) with the roles of the domains swapped. The
+    KL from the inverse model to the map keeps H mode-covering.
+    """
+    return gaussian_kl(inverse_mean, inverse_std, map_mean, map_std).mean()

@@ -1,0 +1,216 @@
+"""Training source policies with Stable-Baselines3: checkpoints, resume, evaluation.
+
+``train_source`` is what ``morphtransfer train-source <env-id>`` runs. A run folder
+holds ``checkpoint.zip`` + ``replay_buffer.pkl`` (written every
+``checkpoint_every`` steps, atomically), ``policy.zip`` (the final model) and
+``results.json`` (the final evaluation). Running it again on the same folder resumes
+from the checkpoint, replay buffer included.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from tqdm.auto import tqdm
+
+import morphtransfer_envs  # noqa: F401  (registers the MorphTransfer/* IDs)
+from morphtransfer.config import SourceConfig, to_dict
+
+ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"td3": TD3, "sac": SAC, "ppo": PPO}
+OFF_POLICY = {"td3", "sac"}
+
+CHECKPOINT = "checkpoint.zip"
+REPLAY_BUFFER = "replay_buffer.pkl"
+FINAL_POLICY = "policy.zip"
+RESULTS = "results.json"
+
+
+class DropCoordinates(BaseFeaturesExtractor):
+    """Feature extractor that hides ``obs[0:2]``, the agent's absolute coordinates.
+
+    The paper keeps the coordinates in the observation (to measure alignment), but a
+    running robot's x grows without bound, which only hurts a value function. The
+    policy still takes the full observation, so it acts unchanged in the
+    ``MorphTransfer/*`` envs and behind ``CrossDomainTransferWrapper``.
+    """
+
+    def __init__(self, observation_space: gym.spaces.Box, n_coordinates: int = 2):
+        super().__init__(observation_space, features_dim=int(observation_space.shape[0]) - n_coordinates)
+        self.n_coordinates = n_coordinates
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        return observations[:, self.n_coordinates :]
+
+
+def library_versions() -> dict[str, str]:
+    """Versions of the libraries a result depends on."""
+    import mujoco
+    import stable_baselines3
+
+    return {
+        "python": platform.python_version(),
+        "gymnasium": gym.__version__,
+        "mujoco": mujoco.__version__,
+        "torch": th.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "numpy": np.__version__,
+    }
+
+
+def machine() -> dict[str, Any]:
+    return {"platform": platform.platform(), "processor": platform.machine(), "cpu_count": os.cpu_count()}
+
+
+class ProgressBar(BaseCallback):
+    """A tqdm bar over environment steps showing the mean of the recent episode returns."""
+
+    def __init__(self, total: int, initial: int = 0, window: int = 10):
+        super().__init__()
+        self._bar = tqdm(total=total, initial=initial, desc="train-source", unit="step", dynamic_ncols=True)
+        self._returns: deque[float] = deque(maxlen=window)
+
+    def _on_step(self) -> bool:
+        self._bar.update(self.training_env.num_envs)
+        for info in self.locals.get("infos", []):
+            if "episode" in info:  # added by SB3's Monitor at episode ends
+                self._returns.append(float(info["episode"]["r"]))
+                self._bar.set_postfix(recent_return=f"{np.mean(self._returns):.1f}")
+        return True
+
+    def _on_training_end(self) -> None:
+        self._bar.close()
+
+
+class Checkpointer(BaseCallback):
+    """Saves model and replay buffer every ``every`` steps, never leaving a torn file."""
+
+    def __init__(self, run_dir: Path, every: int):
+        super().__init__()
+        self.run_dir, self.every = run_dir, every
+
+    def _on_step(self) -> bool:
+        if self.every > 0 and self.num_timesteps % self.every == 0:
+            save_checkpoint(self.model, self.run_dir)
+        return True
+
+
+def save_checkpoint(model: BaseAlgorithm, run_dir: Path) -> None:
+    """Write ``checkpoint.zip`` (+ replay buffer) atomically: a crash mid-write keeps the last."""
+    tmp = run_dir / ("tmp_" + CHECKPOINT)
+    model.save(tmp)
+    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+        tmp_buffer = run_dir / ("tmp_" + REPLAY_BUFFER)
+        model.save_replay_buffer(tmp_buffer)
+        os.replace(tmp_buffer, run_dir / REPLAY_BUFFER)
+    os.replace(tmp, run_dir / CHECKPOINT)
+
+
+def build_model(config: SourceConfig, env: gym.Env) -> BaseAlgorithm:
+    """A fresh SB3 model as the config describes."""
+    algo = config.algo.lower()
+    if algo not in ALGORITHMS:
+        raise ValueError(f"unknown algorithm {config.algo!r}; known: {sorted(ALGORITHMS)}")
+    hyper = dict(config.hyperparams)
+    policy_kwargs = dict(hyper.pop("policy_kwargs", {}) or {})
+    if config.drop_coordinates:
+        policy_kwargs["features_extractor_class"] = DropCoordinates
+        if algo in OFF_POLICY:
+            policy_kwargs.setdefault("share_features_extractor", False)
+    if algo in OFF_POLICY and config.action_noise_std > 0 and algo == "td3":
+        n = env.action_space.shape[0]
+        hyper["action_noise"] = NormalActionNoise(np.zeros(n), config.action_noise_std * np.ones(n))
+    return ALGORITHMS[algo]("MlpPolicy", env, seed=config.seed, policy_kwargs=policy_kwargs, verbose=0, **hyper)
+
+
+def evaluate(model: BaseAlgorithm, env_id: str, episodes: int, seed: int) -> tuple[list[float], list[int]]:
+    """Deterministic returns and lengths of ``episodes`` episodes, seeded ``seed, seed+1, ...``."""
+    returns, lengths = [], []
+    env = gym.make(env_id)
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        done, total, steps = False, 0.0, 0
+        while not done:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, reward, terminated, truncated, _ = env.step(action)
+            total += float(reward)
+            steps += 1
+            done = terminated or truncated
+        returns.append(total)
+        lengths.append(steps)
+    env.close()
+    return returns, lengths
+
+
+def train_source(config: SourceConfig, run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
+    """Train (or resume) a source policy and evaluate it; returns the results dict.
+
+    Args:
+        config: what to train.
+        run_dir: folder for checkpoints, the final ``policy.zip`` and ``results.json``.
+        progress: show a progress bar.
+    """
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.json").write_text(json.dumps(to_dict(config), indent=2))
+    env = gym.make(config.env_id)
+    algo_cls = ALGORITHMS.get(config.algo.lower())
+    checkpoint = run_dir / CHECKPOINT
+    wall_before = 0.0
+    if checkpoint.exists():
+        if algo_cls is None:
+            raise ValueError(f"unknown algorithm {config.algo!r}; known: {sorted(ALGORITHMS)}")
+        model = algo_cls.load(checkpoint, env=env)
+        if (run_dir / REPLAY_BUFFER).exists() and hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(run_dir / REPLAY_BUFFER)
+        state = run_dir / "wall_time.json"
+        wall_before = json.loads(state.read_text())["seconds"] if state.exists() else 0.0
+        print(f"resuming {config.env_id} from {checkpoint} at step {model.num_timesteps}")
+    else:
+        model = build_model(config, env)
+    done_steps = model.num_timesteps
+    remaining = max(config.total_steps - done_steps, 0)
+    start = time.time()
+    callbacks: list[BaseCallback] = [Checkpointer(run_dir, config.checkpoint_every)]
+    if progress:
+        callbacks.append(ProgressBar(config.total_steps, initial=done_steps))
+    if remaining:
+        model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=False)
+        save_checkpoint(model, run_dir)
+    wall = wall_before + time.time() - start
+    (run_dir / "wall_time.json").write_text(json.dumps({"seconds": wall}))
+    model.save(run_dir / FINAL_POLICY)
+    returns, lengths = evaluate(model, config.env_id, config.eval_episodes, config.eval_seed)
+    results = {
+        "env_id": config.env_id,
+        "algo": config.algo,
+        "steps": int(model.num_timesteps),
+        "seed": config.seed,
+        "eval_seeds": [config.eval_seed, config.eval_seed + config.eval_episodes - 1],
+        "eval_episodes": config.eval_episodes,
+        "return_mean": float(np.mean(returns)),
+        "return_std": float(np.std(returns)),
+        "returns": returns,
+        "episode_lengths": lengths,
+        "wall_time_s": round(wall, 1),
+        "machine": machine(),
+        "versions": library_versions(),
+        "config": to_dict(config),
+    }
+    (run_dir / RESULTS).write_text(json.dumps(results, indent=2))
+    env.close()
+    return results
