@@ -99,14 +99,25 @@ class ProgressBar(BaseCallback):
 class Checkpointer(BaseCallback):
     """Saves model and replay buffer every ``every`` steps, never leaving a torn file."""
 
-    def __init__(self, run_dir: Path, every: int):
+    def __init__(self, run_dir: Path, every: int, wall_before: float = 0.0):
         super().__init__()
-        self.run_dir, self.every = run_dir, every
+        self.run_dir, self.every, self.wall_before = run_dir, every, wall_before
+        self.start = time.time()
+        self.next_at = 0
+
+    def _on_training_start(self) -> None:
+        self.next_at = (self.num_timesteps // self.every + 1) * self.every if self.every > 0 else -1
 
     def _on_step(self) -> bool:
-        if self.every > 0 and self.num_timesteps % self.every == 0:
-            save_checkpoint(self.model, self.run_dir)
         return True
+
+    def _on_rollout_end(self) -> None:
+        # At a rollout's end the last transition is in the buffer (not yet in _on_step).
+        if self.every > 0 and self.num_timesteps >= self.next_at:
+            save_checkpoint(self.model, self.run_dir)
+            seconds = self.wall_before + time.time() - self.start
+            (self.run_dir / "wall_time.json").write_text(json.dumps({"seconds": seconds, "steps": self.num_timesteps}))
+            self.next_at += self.every
 
 
 def save_checkpoint(model: BaseAlgorithm, run_dir: Path) -> None:
@@ -156,13 +167,17 @@ def evaluate(model: BaseAlgorithm, env_id: str, episodes: int, seed: int) -> tup
     return returns, lengths
 
 
-def train_source(config: SourceConfig, run_dir: str | Path, progress: bool = True) -> dict[str, Any]:
+def train_source(
+    config: SourceConfig, run_dir: str | Path, progress: bool = True, callbacks: list[BaseCallback] | None = None
+) -> dict[str, Any]:
     """Train (or resume) a source policy and evaluate it; returns the results dict.
 
     Args:
         config: what to train.
         run_dir: folder for checkpoints, the final ``policy.zip`` and ``results.json``.
+            If it holds a checkpoint, training resumes from it (replay buffer included).
         progress: show a progress bar.
+        callbacks: extra SB3 callbacks.
     """
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -185,11 +200,11 @@ def train_source(config: SourceConfig, run_dir: str | Path, progress: bool = Tru
     done_steps = model.num_timesteps
     remaining = max(config.total_steps - done_steps, 0)
     start = time.time()
-    callbacks: list[BaseCallback] = [Checkpointer(run_dir, config.checkpoint_every)]
+    all_callbacks: list[BaseCallback] = [Checkpointer(run_dir, config.checkpoint_every, wall_before), *(callbacks or [])]
     if progress:
-        callbacks.append(ProgressBar(config.total_steps, initial=done_steps))
+        all_callbacks.append(ProgressBar(config.total_steps, initial=done_steps))
     if remaining:
-        model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=False)
+        model.learn(total_timesteps=remaining, callback=all_callbacks, reset_num_timesteps=False)
         save_checkpoint(model, run_dir)
     wall = wall_before + time.time() - start
     (run_dir / "wall_time.json").write_text(json.dumps({"seconds": wall}))

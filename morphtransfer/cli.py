@@ -1,0 +1,257 @@
+"""The ``morphtransfer`` command line: the whole pipeline for a named pair.
+
+    morphtransfer pairs
+    morphtransfer collect  halfcheetah-3leg --out runs/data
+    morphtransfer fit      halfcheetah-3leg --data runs/data --out runs/ecc.pt
+    morphtransfer evaluate halfcheetah-3leg --model runs/ecc.pt --out runs/eval
+    morphtransfer transfer halfcheetah-3leg --preset quick          # all of it
+    morphtransfer train-source MorphTransfer/Swimmer-v0
+
+Config values come from ``configs/<pair>.yaml``; ``--preset NAME`` overlays
+``configs/presets/NAME.yaml`` and ``--set key.sub=value`` overrides single values.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+import morphtransfer_envs
+from morphtransfer.config import TransferConfig, load_source_config, load_transfer_config, to_dict
+
+
+def _config(args: argparse.Namespace) -> TransferConfig:
+    pair = morphtransfer_envs.get_pair(args.pair)
+    overrides = list(args.set or [])
+    if getattr(args, "method", None):
+        overrides.append(f"method={args.method}")
+    if getattr(args, "seed", None) is not None:
+        overrides.append(f"seed={args.seed}")
+    return load_transfer_config(args.config or pair.config, overlays=args.preset or [], overrides=overrides)
+
+
+def _data_paths(folder: Path) -> tuple[Path, Path]:
+    return folder / "source.npz", folder / "target.npz"
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=2))
+    print(f"wrote {path}")
+
+
+def _write_alignment_csv(path: Path, result: dict[str, Any]) -> None:
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["step", "alignment_l1", "alignment_l2", "episodes_alive"])
+        for t, row in enumerate(zip(result["alignment_l1_per_step"], result["alignment_l2_per_step"], result["episodes_alive_per_step"])):
+            writer.writerow([t, *row])
+    print(f"wrote {path}")
+
+
+def cmd_pairs(args: argparse.Namespace) -> int:
+    for name in morphtransfer_envs.list_pairs():
+        pair = morphtransfer_envs.get_pair(name)
+        dims = []
+        for env_id in (pair.source_id, pair.target_id):
+            env = gym.make(env_id)
+            dims.append(f"{env.observation_space.shape[0]}/{env.action_space.shape[0]}")
+            env.close()
+        print(f"{name:20s} {pair.source_id} ({dims[0]}) -> {pair.target_id} ({dims[1]})  {pair.description}")
+    for plugin, error in morphtransfer_envs.plugin_errors().items():
+        print(f"plugin {plugin!r} failed to load: {error}", file=sys.stderr)
+    return 0
+
+
+def _collect(pair: morphtransfer_envs.Pair, config: TransferConfig, folder: Path, progress: bool = True):
+    from morphtransfer.data import Transitions, collect
+
+    d = config.data
+    paths = _data_paths(folder)
+    out = []
+    for role, env_id, path, offset in (("source", pair.source_id, paths[0], 0), ("target", pair.target_id, paths[1], 500_000)):
+        if path.exists():
+            data = Transitions.load(path)
+            if data.meta.get("env_id") != env_id or data.meta.get("episodes") != d.episodes or data.meta.get("seed") != d.seed + offset:
+                raise SystemExit(f"{path} holds other data ({data.meta.get('env_id')}, {data.meta.get('episodes')} episodes); "
+                                 "remove it or choose another folder")
+            print(f"reusing {path} ({len(data)} transitions)")
+        else:
+            data = collect(env_id, d.episodes, seed=d.seed + offset, workers=d.workers, max_episode_steps=d.max_episode_steps,
+                           std_floor=d.std_floor, progress=progress)
+            data.save(path)
+            print(f"wrote {path} ({len(data)} transitions, {data.n_episodes} episodes)")
+        out.append(data)
+    return out
+
+
+def cmd_collect(args: argparse.Namespace) -> int:
+    _collect(morphtransfer_envs.get_pair(args.pair), _config(args), Path(args.out))
+    return 0
+
+
+def _fit(pair, config: TransferConfig, source, target, out: Path, policy=None):
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    wrapper = CrossDomainTransferWrapper(gym.make(pair.target_id), gym.make(pair.source_id), method=config.method, config=config, seed=config.seed)
+    start = time.time()
+    wrapper.fit(source, target, policy=policy)
+    wrapper.save(out)
+    print(f"wrote {out} (fit in {time.time() - start:.0f} s; selection: {wrapper.report.selection})")
+    return wrapper, time.time() - start
+
+
+def _policy(pair, args: argparse.Namespace):
+    from morphtransfer import zoo
+
+    if getattr(args, "policy", None):
+        return zoo.load_policy_file(args.policy, algo=args.algo)
+    return zoo.load_policy(pair.source_id)
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    from morphtransfer.data import Transitions
+
+    pair, config = morphtransfer_envs.get_pair(args.pair), _config(args)
+    if args.data:
+        source, target = (Transitions.load(p) for p in _data_paths(Path(args.data)))
+    else:
+        source, target = _collect(pair, config, Path(args.out).parent / "data")
+    policy = _policy(pair, args) if config.selection.criterion == "target-return" else None
+    _fit(pair, config, source, target, Path(args.out), policy)
+    return 0
+
+
+def _evaluate(pair, wrapper, policy, config: TransferConfig, out_dir: Path, baselines: bool = True) -> dict[str, Any]:
+    from morphtransfer.evaluation import evaluate_in_env, evaluate_transfer
+
+    e = config.eval
+    result = evaluate_transfer(wrapper, policy, episodes=e.episodes, seed=e.seed, deterministic=e.deterministic,
+                               source_coords=pair.source_coords, target_coords=pair.target_coords)
+    summary: dict[str, Any] = {"pair": pair.name, "method": config.method, "seed": config.seed, "transfer": result}
+    if baselines:
+        summary["oracle_in_source"] = evaluate_in_env(gym.make(pair.source_id), policy, e.episodes, e.seed)
+        summary["random_policy_in_target"] = evaluate_in_env(gym.make(pair.target_id), None, e.episodes, e.seed)
+    _write_json(out_dir / "results.json", summary)
+    _write_alignment_csv(out_dir / "alignment.csv", result)
+    print(f"{pair.name} [{config.method}] transferred return {result['return_mean']:.1f} +- {result['return_std']:.1f}; "
+          f"alignment error (L2) {result['alignment_l2_mean']:.3f}")
+    if baselines:
+        print(f"  oracle (source policy in source) {summary['oracle_in_source']['return_mean']:.1f}; "
+              f"random policy in target {summary['random_policy_in_target']['return_mean']:.1f}")
+    return summary
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    pair = morphtransfer_envs.get_pair(args.pair)
+    wrapper = CrossDomainTransferWrapper.load(args.model, gym.make(pair.target_id))
+    config = wrapper.config
+    if args.episodes:
+        config.eval.episodes = args.episodes
+    _evaluate(pair, wrapper, _policy(pair, args), config, Path(args.out), baselines=not args.no_baselines)
+    return 0
+
+
+def cmd_transfer(args: argparse.Namespace) -> int:
+    pair, config = morphtransfer_envs.get_pair(args.pair), _config(args)
+    out = Path(args.out or f"runs/{pair.name}-{config.method}-seed{config.seed}")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps(to_dict(config), indent=2))
+    policy = _policy(pair, args)
+    source, target = _collect(pair, config, out / "data")
+    wrapper, fit_seconds = _fit(pair, config, source, target, out / "model.pt", policy if config.selection.criterion == "target-return" else None)
+    summary = _evaluate(pair, wrapper, policy, config, out)
+    summary.update({"fit_seconds": round(fit_seconds, 1), "selection": wrapper.report.selection, "throughput": wrapper.report.throughput})
+    _write_json(out / "results.json", summary)
+    return 0
+
+
+def cmd_train_source(args: argparse.Namespace) -> int:
+    from morphtransfer.sources import train_source
+
+    config = load_source_config(args.config or args.env_id, total_steps=args.steps, seed=args.seed)
+    run_dir = Path(args.run_dir or f"runs/sources/{config.env_id.split('/')[-1]}-seed{config.seed}")
+    results = train_source(config, run_dir, progress=not args.no_progress)
+    print(f"{config.env_id}: return {results['return_mean']:.1f} +- {results['return_std']:.1f} over "
+          f"{results['eval_episodes']} episodes after {results['steps']} steps ({results['wall_time_s']:.0f} s); {run_dir}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="morphtransfer", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def pair_command(name: str, help_text: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("pair", help="pair name (see 'morphtransfer pairs')")
+        p.add_argument("--config", help="a config YAML instead of configs/<pair>.yaml")
+        p.add_argument("--preset", action="append", help="overlay configs/presets/NAME.yaml (e.g. quick)")
+        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one config value, e.g. train.phase1_steps=500")
+        p.add_argument("--seed", type=int, help="run seed (default: the config's)")
+        return p
+
+    sub.add_parser("pairs", help="list the registered pairs and their dims").set_defaults(func=cmd_pairs)
+
+    p = pair_command("collect", "collect the unpaired random-action datasets of a pair")
+    p.add_argument("--out", required=True, help="folder for source.npz and target.npz")
+    p.set_defaults(func=cmd_collect)
+
+    p = pair_command("fit", "learn the maps of a pair and save them")
+    p.add_argument("--method", help="ecc | ecc-nosym (default: the config's)")
+    p.add_argument("--data", help="folder written by 'collect' (default: collect next to --out)")
+    p.add_argument("--out", required=True, help="checkpoint file to write (e.g. runs/ecc.pt)")
+    p.add_argument("--policy", help="source policy zip (only for selection.criterion=target-return)")
+    p.add_argument("--algo", default="td3", help="SB3 algorithm of --policy")
+    p.set_defaults(func=cmd_fit)
+
+    p = sub.add_parser("evaluate", help="return and alignment error of a transferred policy")
+    p.add_argument("pair")
+    p.add_argument("--model", required=True, help="checkpoint written by 'fit'")
+    p.add_argument("--policy", help="source policy zip (default: the shipped policy of the source env)")
+    p.add_argument("--algo", default="td3")
+    p.add_argument("--episodes", type=int, help="episodes (default: the model's config)")
+    p.add_argument("--no-baselines", action="store_true", help="skip the oracle and random-policy rollouts")
+    p.add_argument("--out", required=True, help="folder for results.json and alignment.csv")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = pair_command("transfer", "collect, fit and evaluate a pair in one go")
+    p.add_argument("--method", help="ecc | ecc-nosym (default: the config's)")
+    p.add_argument("--policy", help="source policy zip (default: the shipped policy)")
+    p.add_argument("--algo", default="td3")
+    p.add_argument("--out", help="run folder (default: runs/<pair>-<method>-seed<seed>)")
+    p.set_defaults(func=cmd_transfer)
+
+    p = sub.add_parser("train-source", help="train a source policy with SB3 (resumes from checkpoints)")
+    p.add_argument("env_id", help="e.g. MorphTransfer/Swimmer-v0")
+    p.add_argument("--config", help="a YAML instead of configs/sources/<Name>-v0.yaml")
+    p.add_argument("--steps", type=int, help="total environment steps (default: the config's)")
+    p.add_argument("--seed", type=int, help="seed (default: the config's)")
+    p.add_argument("--run-dir", help="checkpoint/results folder (default: runs/sources/<Name>-v0-seed<seed>)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=cmd_train_source)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from morphtransfer.training import TrainingDivergedError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (KeyError, ValueError, FileNotFoundError, TypeError, gym.error.Error, TrainingDivergedError) as exc:
+        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"morphtransfer {args.command}: error: {message}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

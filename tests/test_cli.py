@@ -1,0 +1,49 @@
+"""The morphtransfer command line, end to end on the synthetic pair."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+from morphtransfer.cli import main
+from tests.conftest import TINY
+
+SETS = [arg for item in TINY for arg in ("--set", item)] + ["--set", "eval.episodes=2"]
+
+
+def test_transfer_then_evaluate(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["transfer", "pointmass-linear", "--out", str(out), *SETS]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["method"] == "ecc" and results["selection"]["uses_target_reward"] is False
+    assert len(results["transfer"]["returns"]) == 2
+    assert "oracle_in_source" in results and "random_policy_in_target" in results
+    rows = list(csv.DictReader((out / "alignment.csv").open()))
+    assert len(rows) == 50 and float(rows[0]["alignment_l2"]) >= 0
+    assert (out / "data" / "source.npz").exists() and (out / "model.pt").exists()
+
+    again = tmp_path / "eval"
+    assert main(["evaluate", "pointmass-linear", "--model", str(out / "model.pt"), "--episodes", "2", "--no-baselines", "--out", str(again)]) == 0
+    evaluated = json.loads((again / "results.json").read_text())
+    assert evaluated["transfer"]["returns"] == results["transfer"]["returns"]  # same maps, same seeds
+    assert "reusing" not in capsys.readouterr().out
+
+
+def test_fit_reuses_collected_data(tmp_path, capsys):
+    data = tmp_path / "data"
+    assert main(["collect", "pointmass-linear", "--out", str(data), *SETS]) == 0
+    assert main(["fit", "pointmass-linear", "--method", "ecc-nosym", "--data", str(data), "--out", str(tmp_path / "m.pt"), *SETS]) == 0
+    assert (tmp_path / "m.pt").exists()
+    assert main(["collect", "pointmass-linear", "--out", str(data), *SETS]) == 0
+    assert "reusing" in capsys.readouterr().out
+
+
+def test_bad_input_exits_with_a_message(tmp_path, capsys):
+    assert main(["transfer", "octopus-9arm", "--out", str(tmp_path)]) == 2
+    assert "known pairs" in capsys.readouterr().err
+    assert main(["fit", "pointmass-linear", "--method", "telepathy", "--out", str(tmp_path / "m.pt"), *SETS]) == 2
+    assert "unknown method" in capsys.readouterr().err
+    assert main(["evaluate", "pointmass-linear", "--model", str(tmp_path / "missing.pt"), "--out", str(tmp_path)]) == 2
+    assert "not found" in capsys.readouterr().err
+    assert main(["transfer", "pointmass-linear", "--set", "train.iterations=many", "--out", str(tmp_path)]) == 2
+    assert "expected an integer" in capsys.readouterr().err
