@@ -11,7 +11,7 @@ action_noise_std: 0.1
 hyperparams:
   learning_rate: 0.0003
   batch_size: 256
-  buffer_size: 1000000
+  buffer_size: 300000    # = total_steps: nothing is ever dropped, a third of the memory
   learning_starts: 25000
   gamma: 0.9999       # RL Zoo's TD3 Swimmer setting: the swimmer's reward is slow to come
   policy_kwargs:
