@@ -119,14 +119,17 @@ def test_cheetah_keeps_total_mass_and_action_order():
 def test_new_limb_moves_under_random_actions(env_id, new_joints):
     env = gym.make(env_id)
     env.reset(seed=0)
+    env.action_space.seed(0)
     data = env.unwrapped.data
-    before = {j: data.joint(j).qpos.copy() for j in new_joints}
+    trajectory = {j: [data.joint(j).qpos[0]] for j in new_joints}
     for _ in range(30):
         _, _, terminated, _, _ = env.step(env.action_space.sample())
+        for joint in new_joints:
+            trajectory[joint].append(data.joint(joint).qpos[0])
         if terminated:
             break
     for joint in new_joints:
-        assert np.abs(data.joint(joint).qpos - before[joint]).max() > 1e-3, joint
+        assert np.ptp(trajectory[joint]) > 0.01, joint  # it swings, not just jitters
 
 
 def test_regenerating_xml_is_byte_identical(tmp_path):

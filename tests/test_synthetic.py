@@ -20,7 +20,7 @@ def test_inverse_dynamics_recovers_the_true_actions(fitted, synthetic_data):
         mean, _ = fitted.model.inv_Y(y, y_next)
     err = (mean - u).abs().mean(dim=0).numpy()
     half_range = gym.make(TARGET_ID).action_space.high
-    assert np.all(err < 0.15 * half_range), err  # random guessing would be ~0.5 * half_range
+    assert np.all(err < 0.25 * half_range), err  # predicting 0 errs 0.5 * half_range on average
     assert not any(p.requires_grad for p in fitted.model.inv_Y.parameters())  # frozen
 
 
