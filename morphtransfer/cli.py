@@ -135,7 +135,8 @@ def _evaluate(pair, wrapper, policy, config: TransferConfig, out_dir: Path, base
     e = config.eval
     result = evaluate_transfer(wrapper, policy, episodes=e.episodes, seed=e.seed, deterministic=e.deterministic,
                                source_coords=pair.source_coords, target_coords=pair.target_coords)
-    summary: dict[str, Any] = {"pair": pair.name, "method": config.method, "seed": config.seed, "transfer": result}
+    summary: dict[str, Any] = {"pair": pair.name, "method": config.method, "seed": config.seed, "transfer": result,
+                               "selection": wrapper.selection}
     if baselines:
         summary["oracle_in_source"] = evaluate_in_env(gym.make(pair.source_id), policy, e.episodes, e.seed)
         summary["random_policy_in_target"] = evaluate_in_env(gym.make(pair.target_id), None, e.episodes, e.seed)
@@ -170,7 +171,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     source, target = _collect(pair, config, out / "data")
     wrapper, fit_seconds = _fit(pair, config, source, target, out / "model.pt", policy if config.selection.criterion == "target-return" else None)
     summary = _evaluate(pair, wrapper, policy, config, out)
-    summary.update({"fit_seconds": round(fit_seconds, 1), "selection": wrapper.report.selection, "throughput": wrapper.report.throughput})
+    summary.update({"fit_seconds": round(fit_seconds, 1), "throughput": wrapper.report.throughput})
     _write_json(out / "results.json", summary)
     return 0
 

@@ -242,4 +242,6 @@ def fit_maps(
         model.load_state_dict(best_state)
     report.selection = {"criterion": selection.criterion, "uses_target_reward": selection.criterion == "target-return",
                         "best_score": best_score, "chosen": best_at}
+    if selection.criterion == "target-return":
+        report.selection["best_target_return"] = -best_score  # scores are negated returns
     return report

@@ -101,6 +101,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
         self.source_normalizer: Normalizer | None = None
         self.target_normalizer: Normalizer | None = None
         self.report: FitReport | None = None
+        self._loaded_selection: dict[str, Any] = {}
         self._x: np.ndarray | None = None
         self._rng = torch.Generator(device="cpu").manual_seed(seed)
 
@@ -110,6 +111,11 @@ class CrossDomainTransferWrapper(gym.Wrapper):
         return None
 
     # ------------------------------------------------------------------ learning
+    @property
+    def selection(self) -> dict[str, Any]:
+        """How the maps were chosen (criterion, whether target rewards were used, step)."""
+        return dict(self.report.selection) if self.report else dict(self._loaded_selection)
+
     @property
     def is_fitted(self) -> bool:
         return self.source_normalizer is not None and self.target_normalizer is not None
@@ -224,7 +230,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
                 "target_mean": torch.as_tensor(self.target_normalizer.mean), "target_std": torch.as_tensor(self.target_normalizer.std),
             },
             "state_dict": {k: v.cpu() for k, v in self.model.state_dict().items()},
-            "selection": dict(self.report.selection) if self.report else {},
+            "selection": self.selection,
         }
         tmp = path.with_name(path.name + ".tmp")
         torch.save(payload, tmp)
@@ -264,6 +270,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
         n = payload["normalizers"]
         wrapper.source_normalizer = Normalizer(n["source_mean"].numpy(), n["source_std"].numpy())
         wrapper.target_normalizer = Normalizer(n["target_mean"].numpy(), n["target_std"].numpy())
+        wrapper._loaded_selection = dict(payload.get("selection", {}))
         return wrapper
 
 
