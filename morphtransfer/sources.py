@@ -59,17 +59,11 @@ class DropCoordinates(BaseFeaturesExtractor):
 
 def library_versions() -> dict[str, str]:
     """Versions of the libraries a result depends on."""
-    import mujoco
     import stable_baselines3
 
-    return {
-        "python": platform.python_version(),
-        "gymnasium": gym.__version__,
-        "mujoco": mujoco.__version__,
-        "torch": th.__version__,
-        "stable_baselines3": stable_baselines3.__version__,
-        "numpy": np.__version__,
-    }
+    from morphtransfer.data import library_versions as core_versions
+
+    return {"python": platform.python_version(), **core_versions(), "stable_baselines3": stable_baselines3.__version__}
 
 
 def machine() -> dict[str, Any]:
