@@ -164,7 +164,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def cmd_transfer(args: argparse.Namespace) -> int:
     pair, config = morphtransfer_envs.get_pair(args.pair), _config(args)
-    out = Path(args.out or f"runs/{pair.name}-{config.method}-seed{config.seed}")
+    presets = "".join(f"-{Path(p).stem}" for p in args.preset or [])  # quick runs never share a folder with full ones
+    out = Path(args.out or f"runs/{pair.name}-{config.method}-seed{config.seed}{presets}")
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(to_dict(config), indent=2))
     policy = _policy(pair, args)
@@ -228,7 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", help="ecc | ecc-nosym (default: the config's)")
     p.add_argument("--policy", help="source policy zip (default: the shipped policy)")
     p.add_argument("--algo", default="td3")
-    p.add_argument("--out", help="run folder (default: runs/<pair>-<method>-seed<seed>)")
+    p.add_argument("--out", help="run folder (default: runs/<pair>-<method>-seed<seed>[-<preset>])")
     p.set_defaults(func=cmd_transfer)
 
     p = sub.add_parser("train-source", help="train a source policy with SB3 (resumes from checkpoints)")
