@@ -24,7 +24,7 @@ from typing import Any
 import gymnasium as gym
 
 import morphtransfer_envs
-from morphtransfer.config import TransferConfig, load_source_config, load_transfer_config, to_dict
+from morphtransfer.config import TransferConfig, dataset_seeds, load_source_config, load_transfer_config, to_dict
 
 
 def _config(args: argparse.Namespace) -> TransferConfig:
@@ -76,15 +76,16 @@ def _collect(pair: morphtransfer_envs.Pair, config: TransferConfig, folder: Path
     d = config.data
     paths = _data_paths(folder)
     out = []
-    for role, env_id, path, offset in (("source", pair.source_id, paths[0], 0), ("target", pair.target_id, paths[1], 500_000)):
+    seeds = dataset_seeds(config)
+    for env_id, path, seed in ((pair.source_id, paths[0], seeds[0]), (pair.target_id, paths[1], seeds[1])):
         if path.exists():
             data = Transitions.load(path)
-            if data.meta.get("env_id") != env_id or data.meta.get("episodes") != d.episodes or data.meta.get("seed") != d.seed + offset:
+            if data.meta.get("env_id") != env_id or data.meta.get("episodes") != d.episodes or data.meta.get("seed") != seed:
                 raise SystemExit(f"{path} holds other data ({data.meta.get('env_id')}, {data.meta.get('episodes')} episodes); "
                                  "remove it or choose another folder")
             print(f"reusing {path} ({len(data)} transitions)")
         else:
-            data = collect(env_id, d.episodes, seed=d.seed + offset, workers=d.workers, max_episode_steps=d.max_episode_steps,
+            data = collect(env_id, d.episodes, seed=seed, workers=d.workers, max_episode_steps=d.max_episode_steps,
                            std_floor=d.std_floor, progress=progress)
             data.save(path)
             print(f"wrote {path} ({len(data)} transitions, {data.n_episodes} episodes)")

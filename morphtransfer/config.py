@@ -282,6 +282,12 @@ _NESTED.update(
 )
 
 
+def dataset_seeds(config: TransferConfig) -> tuple[int, int]:
+    """Base seeds of the source and target datasets of a run (distinct per run seed)."""
+    base = config.data.seed + config.seed * 1_000_003
+    return base, base + 500_000
+
+
 def deep_update(base: dict[str, Any], overlay: dict[str, Any]) -> dict[str, Any]:
     """Recursively merge ``overlay`` into a copy of ``base``."""
     out = dict(base)

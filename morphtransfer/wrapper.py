@@ -14,7 +14,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from morphtransfer.config import TransferConfig, load_transfer_config, to_dict, transfer_config_from_dict
+from morphtransfer.config import TransferConfig, dataset_seeds, load_transfer_config, to_dict, transfer_config_from_dict
 from morphtransfer.data import Normalizer, Transitions, collect
 from morphtransfer.methods import Method, TransferModel, get_method
 from morphtransfer.training import FitReport, fit_maps
@@ -126,8 +126,9 @@ class CrossDomainTransferWrapper(gym.Wrapper):
             raise ValueError("collecting data needs registered envs (env.spec.id); pass source_data/target_data instead")
         d = self.config.data
         kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)
-        source = collect(self.source_env_id, d.episodes, seed=d.seed + self.config.seed * 1_000_003, **kw)
-        target = collect(self.target_env_id, d.episodes, seed=d.seed + self.config.seed * 1_000_003 + 500_000, **kw)
+        source_seed, target_seed = dataset_seeds(self.config)
+        source = collect(self.source_env_id, d.episodes, seed=source_seed, **kw)
+        target = collect(self.target_env_id, d.episodes, seed=target_seed, **kw)
         return source, target
 
     def fit(
