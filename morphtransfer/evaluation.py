@@ -82,15 +82,18 @@ def evaluate_transfer(
 
 def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, seed: int = 0, deterministic: bool = True) -> dict[str, Any]:
     """Returns of ``policy`` acting directly in ``env`` (``None``: uniform random actions)."""
-    returns = []
+    returns, lengths = [], []
     for k in range(episodes):
         obs, _ = env.reset(seed=seed + k)
         env.action_space.seed(seed + k)
-        total, done = 0.0, False
+        total, steps, done = 0.0, 0, False
         while not done:
             action = env.action_space.sample() if policy is None else policy.predict(obs, deterministic=deterministic)[0]
             obs, reward, terminated, truncated, _ = env.step(action)
             total += float(reward)
+            steps += 1
             done = terminated or truncated
         returns.append(total)
-    return {"episodes": episodes, "seed": seed, "returns": returns, "return_mean": float(np.mean(returns)), "return_std": float(np.std(returns))}
+        lengths.append(steps)
+    return {"episodes": episodes, "seed": seed, "returns": returns, "return_mean": float(np.mean(returns)),
+            "return_std": float(np.std(returns)), "episode_lengths": lengths}

@@ -23,13 +23,13 @@ import torch as th
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from tqdm.auto import tqdm
 
 import morphtransfer_envs  # noqa: F401  (registers the MorphTransfer/* IDs)
 from morphtransfer.config import SourceConfig, to_dict
+from morphtransfer.evaluation import evaluate_in_env
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"td3": TD3, "sac": SAC, "ppo": PPO}
 OFF_POLICY = {"td3", "sac"}
@@ -142,25 +142,6 @@ def build_model(config: SourceConfig, env: gym.Env) -> BaseAlgorithm:
     return ALGORITHMS[algo]("MlpPolicy", env, seed=config.seed, policy_kwargs=policy_kwargs, verbose=0, **hyper)
 
 
-def evaluate(model: BaseAlgorithm, env_id: str, episodes: int, seed: int) -> tuple[list[float], list[int]]:
-    """Deterministic returns and lengths of ``episodes`` episodes, seeded ``seed, seed+1, ...``."""
-    returns, lengths = [], []
-    env = gym.make(env_id)
-    for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
-        done, total, steps = False, 0.0, 0
-        while not done:
-            action, _ = model.predict(obs, deterministic=True)
-            obs, reward, terminated, truncated, _ = env.step(action)
-            total += float(reward)
-            steps += 1
-            done = terminated or truncated
-        returns.append(total)
-        lengths.append(steps)
-    env.close()
-    return returns, lengths
-
-
 def train_source(
     config: SourceConfig, run_dir: str | Path, progress: bool = True, callbacks: list[BaseCallback] | None = None
 ) -> dict[str, Any]:
@@ -203,7 +184,10 @@ def train_source(
     wall = wall_before + time.time() - start
     (run_dir / "wall_time.json").write_text(json.dumps({"seconds": wall}))
     model.save(run_dir / FINAL_POLICY)
-    returns, lengths = evaluate(model, config.env_id, config.eval_episodes, config.eval_seed)
+    eval_env = gym.make(config.env_id)
+    evaluation = evaluate_in_env(eval_env, model, config.eval_episodes, config.eval_seed)
+    eval_env.close()
+    returns, lengths = evaluation["returns"], evaluation["episode_lengths"]
     results = {
         "env_id": config.env_id,
         "algo": config.algo,
