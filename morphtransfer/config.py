@@ -255,6 +255,26 @@ class EvalConfig:
 
 
 @dataclass
+class ActionPriorConfig:
+    """A hand-made joint correspondence between the action spaces (optional prior).
+
+    ``source_to_target[i]`` is the source actuator whose command the target's
+    actuator ``i`` copies (``u_i = a_k``, rescaled between the two boxes), and
+    ``target_to_source[j]`` the target actuator that source actuator ``j`` copies.
+    Empty lists: no prior. Only methods that say so (``ecc-prior``) use it: it is
+    knowledge about the morphologies the paper's method does not assume, taken from
+    the public code's first phase ("copy the nearest joint").
+    """
+
+    source_to_target: list[int] = field(default_factory=list)
+    target_to_source: list[int] = field(default_factory=list)
+
+    @property
+    def given(self) -> bool:
+        return bool(self.source_to_target or self.target_to_source)
+
+
+@dataclass
 class TransferConfig:
     """Everything that defines one transfer run of a pair (``configs/<pair>.yaml``)."""
 
@@ -267,10 +287,12 @@ class TransferConfig:
     train: TrainConfig = field(default_factory=TrainConfig)
     selection: SelectionConfig = field(default_factory=SelectionConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    action_prior: ActionPriorConfig = field(default_factory=ActionPriorConfig)
 
 
 _NESTED.update(
     {
+        ("TransferConfig", "action_prior"): ActionPriorConfig,
         ("TransferConfig", "data"): DataConfig,
         ("TransferConfig", "nets"): NetConfig,
         ("TransferConfig", "inverse_dynamics"): InverseDynamicsConfig,

@@ -71,3 +71,14 @@ def effect_cycle_loss(inverse_mean: torch.Tensor, inverse_std: torch.Tensor, map
     KL from the inverse model to the map keeps H mode-covering.
     """
     return gaussian_kl(inverse_mean, inverse_std, map_mean, map_std).mean()
+
+
+def effect_prior_loss(prior_action: torch.Tensor, inverse_mean: torch.Tensor, inverse_std: torch.Tensor,
+                      noise: torch.Tensor | None = None) -> torch.Tensor:
+    """Effect term against a fixed action prior H0 (the public code's first phase; not in the paper).
+
+    Eq. 8-9's objective on translated transitions: E||H0(a_t) - (mu + eps * sigma)||_1 with
+    (mu, sigma) = T^inv_Y(F(x_t), F(x_t+1)): F must make transitions whose effect the
+    target's inverse model reads as the prior's action.
+    """
+    return inverse_dynamics_loss(prior_action, inverse_mean, inverse_std, noise)

@@ -15,7 +15,7 @@ import torch
 from torch import nn
 
 from morphtransfer import losses
-from morphtransfer.config import LossWeights, NetConfig
+from morphtransfer.config import ActionPriorConfig, LossWeights, NetConfig
 from morphtransfer.nets import ActionMap, Discriminator, InverseDynamics, StateMap
 
 
@@ -27,9 +27,19 @@ class TransferModel(nn.Module):
     """
 
     def __init__(self, x_dim: int, a_low: np.ndarray, a_high: np.ndarray, y_dim: int, u_low: np.ndarray, u_high: np.ndarray,
-                 nets: NetConfig, symmetric: bool = True):
+                 nets: NetConfig, symmetric: bool = True, action_prior: ActionPriorConfig | None = None):
         super().__init__()
         a_dim, u_dim = len(a_low), len(u_low)
+        self.has_action_prior = action_prior is not None and action_prior.given
+        if self.has_action_prior:
+            assert action_prior is not None
+            _check_prior(action_prior.source_to_target, a_dim, u_dim, "source_to_target", "source", "target")
+            _check_prior(action_prior.target_to_source, u_dim, a_dim, "target_to_source", "target", "source")
+            # Not saved in the state dict: they come from the config, which checkpoints hold.
+            self.register_buffer("_prior_u_index", torch.as_tensor(action_prior.source_to_target, dtype=torch.long), persistent=False)
+            self.register_buffer("_prior_a_index", torch.as_tensor(action_prior.target_to_source, dtype=torch.long), persistent=False)
+            for name, value in (("_a_low", a_low), ("_a_high", a_high), ("_u_low", u_low), ("_u_high", u_high)):
+                self.register_buffer(name, torch.as_tensor(np.asarray(value), dtype=torch.float32), persistent=False)
         self.F = StateMap(x_dim, y_dim, nets.map_hidden)
         self.G = StateMap(y_dim, x_dim, nets.map_hidden)
         self.H = ActionMap(x_dim, a_dim, u_low, u_high, nets.action_map_hidden, nets.min_std, nets.max_std)
@@ -38,6 +48,18 @@ class TransferModel(nn.Module):
         self.D_Y = Discriminator(y_dim, nets.discriminator_hidden)
         self.inv_X = InverseDynamics(x_dim, a_low, a_high, nets.inverse_hidden, nets.min_std, nets.max_std)
         self.inv_Y = InverseDynamics(y_dim, u_low, u_high, nets.inverse_hidden, nets.min_std, nets.max_std)
+
+    def prior_target_action(self, a: torch.Tensor) -> torch.Tensor:
+        """H0(a): each target actuator copies its source actuator, rescaled between the boxes."""
+        k = self._prior_u_index
+        unit = (a[:, k] - self._a_low[k]) / (self._a_high[k] - self._a_low[k])
+        return self._u_low + unit * (self._u_high - self._u_low)
+
+    def prior_source_action(self, u: torch.Tensor) -> torch.Tensor:
+        """P0(u): each source actuator copies its target actuator, rescaled between the boxes."""
+        k = self._prior_a_index
+        unit = (u[:, k] - self._u_low[k]) / (self._u_high[k] - self._u_low[k])
+        return self._a_low + unit * (self._a_high - self._a_low)
 
     def state_map_parameters(self) -> list[nn.Parameter]:
         """Parameters of the state maps F and G."""
@@ -50,6 +72,14 @@ class TransferModel(nn.Module):
 
     def discriminator_parameters(self) -> list[nn.Parameter]:
         return list(self.D_X.parameters()) + list(self.D_Y.parameters())
+
+
+def _check_prior(index: list[int], from_dim: int, to_dim: int, name: str, from_role: str, to_role: str) -> None:
+    if len(index) != to_dim:
+        raise ValueError(f"action_prior.{name} has {len(index)} entries; the {to_role} action has {to_dim} dims")
+    bad = [i for i in index if not 0 <= i < from_dim]
+    if bad:
+        raise ValueError(f"action_prior.{name}: indices {bad} are outside the {from_role} action's {from_dim} dims")
 
 
 Batch = dict[str, torch.Tensor]  # keys x, a, x_next (source) and y, u, y_next (target)
@@ -81,12 +111,24 @@ def effect_gp_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
     return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std)
 
 
+def effect_prior_fh_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+    """L1(T^inv_Y(F(x_t), F(x_t+1)), H0(a_t)) with the fixed action prior H0 (public code's phase 1)."""
+    return losses.effect_prior_loss(m.prior_target_action(b["a"]), *m.inv_Y(m.F(b["x"]), m.F(b["x_next"])))
+
+
+def effect_prior_gp_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+    """L1(T^inv_X(G(y_t), G(y_t+1)), P0(u_t)) with the fixed action prior P0."""
+    return losses.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])))
+
+
 #: term name -> (function, name of its weight in :class:`LossWeights`)
 LOSS_TERMS: dict[str, tuple[LossTerm, str]] = {
     "adversarial": (adversarial_term, "adversarial"),
     "state_cycle": (state_cycle_term, "state_cycle"),
     "effect_FH": (effect_fh_term, "effect"),
     "effect_GP": (effect_gp_term, "effect"),
+    "effect_prior_FH": (effect_prior_fh_term, "effect"),
+    "effect_prior_GP": (effect_prior_gp_term, "effect"),
 }
 
 
@@ -116,6 +158,8 @@ class Phase:
     adversarial: bool = False
     #: name of the TrainConfig field scaling the state maps' learning rate (None: 1)
     state_lr_scale: str | None = None
+    #: run only in the first outer iteration (a warm start)
+    first_iteration_only: bool = False
 
 
 @dataclass(frozen=True)
@@ -128,9 +172,16 @@ class Method:
     symmetric: bool = True
     #: terms of the reward-free selection criterion, evaluated on held-out data
     selection_terms: tuple[str, ...] = ()
+    #: needs ``config.action_prior`` (a hand-made joint correspondence)
+    needs_action_prior: bool = False
 
-    def build(self, x_dim: int, a_low, a_high, y_dim: int, u_low, u_high, nets: NetConfig) -> TransferModel:
-        return TransferModel(x_dim, a_low, a_high, y_dim, u_low, u_high, nets, symmetric=self.symmetric)
+    def build(self, x_dim: int, a_low, a_high, y_dim: int, u_low, u_high, nets: NetConfig,
+              action_prior: ActionPriorConfig | None = None) -> TransferModel:
+        if self.needs_action_prior and (action_prior is None or not action_prior.given):
+            raise ValueError(f"method {self.name!r} needs an action prior: set action_prior.source_to_target and "
+                             "action_prior.target_to_source in the pair's config")
+        prior = action_prior if self.needs_action_prior else None
+        return TransferModel(x_dim, a_low, a_high, y_dim, u_low, u_high, nets, symmetric=self.symmetric, action_prior=prior)
 
 
 # lambda2 = 0: adversarial + state cycle (Eq. 4-6) train G and F.
@@ -150,6 +201,20 @@ METHODS: dict[str, Method] = {
         (STATE_PHASE, Phase("phase2 (lambda1=0)", ("effect_FH",), "phase2_steps", state_lr_scale="phase2_state_lr_scale")),
         symmetric=False,
         selection_terms=("state_cycle", "effect_FH"),
+    ),
+    "ecc-prior": Method(
+        "ecc-prior",
+        "ECC as the public code trains it: a warm start whose effect term uses a hand-made joint "
+        "correspondence (action_prior), then all terms together with learned H and P",
+        (
+            Phase("warm start (action prior)", ("adversarial", "state_cycle", "effect_prior_FH", "effect_prior_GP"),
+                  "phase1_steps", adversarial=True, first_iteration_only=True),
+            Phase("joint (lambda1, lambda2 > 0)", ("adversarial", "state_cycle", "effect_FH", "effect_GP"), "phase2_steps",
+                  adversarial=True, state_lr_scale="phase2_state_lr_scale"),
+        ),
+        symmetric=True,
+        selection_terms=("state_cycle", "effect_FH", "effect_GP"),
+        needs_action_prior=True,
     ),
 }
 

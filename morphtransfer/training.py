@@ -191,6 +191,8 @@ def fit_maps(
 
     for iteration in range(train.iterations):
         for phase_index, phase in enumerate(method.phases):
+            if phase.first_iteration_only and iteration > 0:
+                continue
             steps = int(getattr(train, phase.steps))
             selects = phase_index == len(method.phases) - 1  # after the maps of actions are trained
             label = f"iter {iteration + 1}/{train.iterations} {phase.name}"

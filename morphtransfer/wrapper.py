@@ -97,6 +97,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
         self.model: TransferModel = self.method.build(
             self.observation_space.shape[0], self.action_space.low, self.action_space.high,
             self._target_obs_space.shape[0], self._target_act_space.low, self._target_act_space.high, self.config.nets,
+            action_prior=self.config.action_prior,
         ).to(self.device)
         self.source_normalizer: Normalizer | None = None
         self.target_normalizer: Normalizer | None = None

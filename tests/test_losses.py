@@ -76,3 +76,11 @@ def test_adversarial_losses_eq4_5():
     assert losses.adversarial_generator_loss(fake, "gan").item() == pytest.approx(g_expected.item(), rel=1e-6)
     with pytest.raises(ValueError, match="unknown adversarial loss"):
         losses.adversarial_generator_loss(fake, "wgan")
+
+
+def test_effect_prior_loss_is_the_inverse_objective_with_prior_labels():
+    prior = torch.tensor([[1.0, -1.0]])
+    mean, std = torch.tensor([[0.5, 0.0]]), torch.tensor([[0.1, 0.2]])
+    noise = torch.tensor([[1.0, -1.0]])
+    # sample = mean + noise * std = [0.6, -0.2]; |1 - 0.6| + |-1 + 0.2| = 1.2
+    assert losses.effect_prior_loss(prior, mean, std, noise).item() == pytest.approx(1.2)

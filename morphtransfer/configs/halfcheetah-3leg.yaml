@@ -46,3 +46,9 @@ eval:
   episodes: 10
   seed: 1000
   deterministic: true
+# Hand-made joint correspondence, used only by method ecc-prior (the public code's first
+# phase): the second back leg copies the back leg; the source's back and front legs
+# copy the target's first back leg and its front leg.
+action_prior:
+  source_to_target: [0, 1, 2, 0, 1, 2, 3, 4, 5]
+  target_to_source: [0, 1, 2, 6, 7, 8]

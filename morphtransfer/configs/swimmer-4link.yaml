@@ -46,3 +46,8 @@ eval:
   episodes: 10
   seed: 1000
   deterministic: true
+# Hand-made joint correspondence, used only by method ecc-prior: the new last joint
+# copies its neighbour (the source's last joint).
+action_prior:
+  source_to_target: [0, 1, 1]
+  target_to_source: [0, 1]

@@ -1,0 +1,60 @@
+"""The ``ecc-prior`` method: a hand-made joint correspondence as a warm start."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from morphtransfer import CrossDomainTransferWrapper
+from morphtransfer.config import ActionPriorConfig, NetConfig
+from morphtransfer.methods import get_method
+from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config
+
+PRIOR = ["action_prior.source_to_target=[1,0]", "action_prior.target_to_source=[1,0]"]
+
+
+def build(prior: ActionPriorConfig | None):
+    a_low, a_high = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    u_low, u_high = np.array([-2.0, 0.0, -1.0]), np.array([2.0, 1.0, 1.0])
+    return get_method("ecc-prior").build(4, a_low, a_high, 5, u_low, u_high, NetConfig(), action_prior=prior)
+
+
+def test_prior_copies_actuators_and_rescales_between_boxes():
+    model = build(ActionPriorConfig(source_to_target=[1, 0, 0], target_to_source=[2, 0]))
+    a = torch.tensor([[0.5, -1.0]])
+    # u0 <- a1 = -1 (bottom of [-2, 2]) ; u1 <- a0 = 0.5 (3/4 up [0, 1]) ; u2 <- a0 in [-1, 1]
+    assert model.prior_target_action(a)[0].tolist() == pytest.approx([-2.0, 0.75, 0.5])
+    u = torch.tensor([[2.0, 0.0, -0.5]])
+    # a0 <- u2 = -0.5 in the same box ; a1 <- u0 = 2 (top of [-2, 2]) = 1
+    assert model.prior_source_action(u)[0].tolist() == pytest.approx([-0.5, 1.0])
+
+
+def test_prior_is_required_and_checked():
+    with pytest.raises(ValueError, match="action_prior"):
+        build(None)
+    with pytest.raises(ValueError, match="3 dims"):
+        build(ActionPriorConfig(source_to_target=[0, 1], target_to_source=[0, 1]))
+    with pytest.raises(ValueError, match=r"indices \[2\]"):
+        build(ActionPriorConfig(source_to_target=[0, 1, 2], target_to_source=[0, 1]))
+    # the paper's ECC ignores a prior in the config
+    assert not get_method("ecc").build(4, -np.ones(2), np.ones(2), 5, -np.ones(3), np.ones(3), NetConfig(),
+                                       action_prior=ActionPriorConfig([0, 1, 1], [0, 1])).has_action_prior
+
+
+def test_warm_start_runs_once_and_pulls_inverse_effects_to_the_prior(synthetic_data, tmp_path):
+    torch.set_num_threads(1)
+    source, target = synthetic_data
+    config = tiny_config(*PRIOR, "train.iterations=2")
+    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc-prior", config=config, seed=0)
+    wrapper.fit(source, target, progress=False)
+    phases = [t["phase"] for t in wrapper.report.throughput]
+    assert phases == ["iter 1/2 warm start (action prior)", "iter 1/2 joint (lambda1, lambda2 > 0)",
+                      "iter 2/2 joint (lambda1, lambda2 > 0)"]
+    warm = [h for h in wrapper.report.history if h.get("phase") == "warm start (action prior)"]
+    assert warm[-1]["effect_prior_FH"] < warm[0]["effect_prior_FH"]  # F learns to make the prior's effects
+    path = tmp_path / "prior.pt"
+    wrapper.save(path)
+    loaded = CrossDomainTransferWrapper.load(path, gym.make(TARGET_ID))
+    assert loaded.config.action_prior.source_to_target == [1, 0] and loaded.model.has_action_prior
