@@ -58,3 +58,18 @@ def test_warm_start_runs_once_and_pulls_inverse_effects_to_the_prior(synthetic_d
     wrapper.save(path)
     loaded = CrossDomainTransferWrapper.load(path, gym.make(TARGET_ID))
     assert loaded.config.action_prior.source_to_target == [1, 0] and loaded.model.has_action_prior
+
+
+@pytest.mark.parametrize("pair_name", ["halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
+def test_shipped_pair_priors_fit_their_robots(pair_name):
+    import morphtransfer_envs
+    from morphtransfer import load_transfer_config
+
+    pair, config = morphtransfer_envs.get_pair(pair_name), load_transfer_config(pair_name)
+    source, target = gym.make(pair.source_id), gym.make(pair.target_id)
+    model = get_method("ecc-prior").build(
+        source.observation_space.shape[0], source.action_space.low, source.action_space.high,
+        target.observation_space.shape[0], target.action_space.low, target.action_space.high, config.nets, config.action_prior)
+    a = torch.as_tensor(np.eye(source.action_space.shape[0], dtype=np.float32))
+    copied = model.prior_target_action(a)  # each target actuator copies exactly one source actuator
+    assert torch.all((copied == 1).sum(dim=0) == 1) and torch.all((copied == 1).sum(dim=1) >= 1)

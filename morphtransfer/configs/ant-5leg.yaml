@@ -46,3 +46,9 @@ eval:
   episodes: 10
   seed: 1000
   deterministic: true
+# Hand-made joint correspondence, used only by method ecc-prior: legs 1-4 copy
+# themselves; the fifth leg (behind, on the right: where the source's leg 3 sits)
+# copies leg 3.
+action_prior:
+  source_to_target: [0, 1, 2, 3, 4, 5, 6, 7, 6, 7]
+  target_to_source: [0, 1, 2, 3, 4, 5, 6, 7]
