@@ -214,6 +214,10 @@ class TrainConfig:
         select_every: steps between reward-free selection evaluations in phase 2.
         phase2_state_lr_scale: learning-rate factor of F and G in phase 2, where the
             effect loss back-propagates into them (1: the paper; 0: F and G fixed).
+        loss_reduction: ``"mean"``: L1 norms and KLs averaged over dimensions, as the
+            public code's ``nn.L1Loss`` (its weights 10/50/50 were tuned so);
+            ``"sum"``: summed, as the equations write the norms. With 19-25 state
+            dims, ``sum`` makes the cycle term ~20x heavier against the adversarial one.
     """
 
     iterations: int = 3
@@ -228,6 +232,7 @@ class TrainConfig:
     log_every: int = 500
     select_every: int = 1000
     phase2_state_lr_scale: float = 1.0
+    loss_reduction: str = "mean"
     threads: int = 0  # torch threads; 0 keeps torch's default
 
 

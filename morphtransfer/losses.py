@@ -2,7 +2,10 @@
 
 Equation numbers are those of the paper (``shared/paper/effect_cycle_consistency.tex``)
 counted in order; the LaTeX label is given too, as it is unambiguous. All functions
-return a scalar mean over the batch.
+return a scalar mean over the batch. Norms and KLs sum over dimensions, as the
+equations write them; ``per_dim=True`` averages over dimensions instead (the public
+code's ``nn.L1Loss``), a constant rescaling of each term that keeps the public code's
+weights 10/50/50 meaning what they meant there.
 """
 
 from __future__ import annotations
@@ -40,21 +43,24 @@ def adversarial_generator_loss(fake_logits: torch.Tensor, kind: str = "lsgan") -
     raise ValueError(f"unknown adversarial loss {kind!r}; use 'gan' or 'lsgan'")
 
 
-def l1(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """E[||a - b||_1]: the L1 norm over the last axis, averaged over the batch."""
-    return (a - b).abs().sum(dim=-1).mean()
+def l1(a: torch.Tensor, b: torch.Tensor, per_dim: bool = False) -> torch.Tensor:
+    """E[||a - b||_1]: the L1 norm over the last axis, averaged over the batch (``per_dim``: / dims)."""
+    norm = (a - b).abs().sum(dim=-1).mean()
+    return norm / a.shape[-1] if per_dim else norm
 
 
-def state_cycle_loss(x: torch.Tensor, x_cycled: torch.Tensor, y: torch.Tensor, y_cycled: torch.Tensor) -> torch.Tensor:
+def state_cycle_loss(x: torch.Tensor, x_cycled: torch.Tensor, y: torch.Tensor, y_cycled: torch.Tensor,
+                     per_dim: bool = False) -> torch.Tensor:
     """Eq. 6 (eq:3): L_cyc = E||x - G(F(x))||_1 + E||y - F(G(y))||_1."""
-    return l1(x, x_cycled) + l1(y, y_cycled)
+    return l1(x, x_cycled, per_dim) + l1(y, y_cycled, per_dim)
 
 
-def inverse_dynamics_loss(action: torch.Tensor, mean: torch.Tensor, std: torch.Tensor, noise: torch.Tensor | None = None) -> torch.Tensor:
+def inverse_dynamics_loss(action: torch.Tensor, mean: torch.Tensor, std: torch.Tensor, noise: torch.Tensor | None = None,
+                          per_dim: bool = False) -> torch.Tensor:
     """Eq. 8-9 (eq:inverse_train1/2): E||a_t - (mu + eps * sigma)||_1, eps ~ N(0, I)."""
     if noise is None:
         noise = torch.randn_like(mean)
-    return l1(action, mean + noise * std)
+    return l1(action, mean + noise * std, per_dim)
 
 
 def gaussian_kl(mean_p: torch.Tensor, std_p: torch.Tensor, mean_q: torch.Tensor, std_q: torch.Tensor) -> torch.Tensor:
@@ -64,21 +70,23 @@ def gaussian_kl(mean_p: torch.Tensor, std_p: torch.Tensor, mean_q: torch.Tensor,
     return kl.sum(dim=-1)
 
 
-def effect_cycle_loss(inverse_mean: torch.Tensor, inverse_std: torch.Tensor, map_mean: torch.Tensor, map_std: torch.Tensor) -> torch.Tensor:
+def effect_cycle_loss(inverse_mean: torch.Tensor, inverse_std: torch.Tensor, map_mean: torch.Tensor, map_std: torch.Tensor,
+                      per_dim: bool = False) -> torch.Tensor:
     """Eq. 7 (eq:act_mapping_train): L_eff(F, H) = KL(T^inv_Y(F(x_t), F(x_t+1)) || H(x_t, a_t)).
 
     The same function gives L_eff(G, P) with the roles of the domains swapped. The
     KL from the inverse model to the map keeps H mode-covering.
     """
-    return gaussian_kl(inverse_mean, inverse_std, map_mean, map_std).mean()
+    kl = gaussian_kl(inverse_mean, inverse_std, map_mean, map_std).mean()
+    return kl / inverse_mean.shape[-1] if per_dim else kl
 
 
 def effect_prior_loss(prior_action: torch.Tensor, inverse_mean: torch.Tensor, inverse_std: torch.Tensor,
-                      noise: torch.Tensor | None = None) -> torch.Tensor:
+                      noise: torch.Tensor | None = None, per_dim: bool = False) -> torch.Tensor:
     """Effect term against a fixed action prior H0 (the public code's first phase; not in the paper).
 
     Eq. 8-9's objective on translated transitions: E||H0(a_t) - (mu + eps * sigma)||_1 with
     (mu, sigma) = T^inv_Y(F(x_t), F(x_t+1)): F must make transitions whose effect the
     target's inverse model reads as the prior's action.
     """
-    return inverse_dynamics_loss(prior_action, inverse_mean, inverse_std, noise)
+    return inverse_dynamics_loss(prior_action, inverse_mean, inverse_std, noise, per_dim)

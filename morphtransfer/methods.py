@@ -83,42 +83,53 @@ def _check_prior(index: list[int], from_dim: int, to_dim: int, name: str, from_r
 
 
 Batch = dict[str, torch.Tensor]  # keys x, a, x_next (source) and y, u, y_next (target)
-LossTerm = Callable[[TransferModel, Batch, str], torch.Tensor]
 
 
-def adversarial_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+@dataclass(frozen=True)
+class LossOptions:
+    """How the terms are computed: the adversarial loss kind and the reduction over dims."""
+
+    adversarial: str = "lsgan"  # "lsgan" | "gan"
+    per_dim: bool = True  # average norms/KLs over dimensions (the public code) instead of summing
+
+
+LossTerm = Callable[[TransferModel, Batch, LossOptions], torch.Tensor]
+
+
+def adversarial_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L_adv(G, D_X) + L_adv(F, D_Y), the maps' side (Eq. 4-5)."""
-    return losses.adversarial_generator_loss(m.D_X(m.G(b["y"])), kind) + losses.adversarial_generator_loss(m.D_Y(m.F(b["x"])), kind)
+    return (losses.adversarial_generator_loss(m.D_X(m.G(b["y"])), o.adversarial)
+            + losses.adversarial_generator_loss(m.D_Y(m.F(b["x"])), o.adversarial))
 
 
-def state_cycle_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+def state_cycle_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L_cyc(G, F) (Eq. 6)."""
-    return losses.state_cycle_loss(b["x"], m.G(m.F(b["x"])), b["y"], m.F(m.G(b["y"])))
+    return losses.state_cycle_loss(b["x"], m.G(m.F(b["x"])), b["y"], m.F(m.G(b["y"])), o.per_dim)
 
 
-def effect_fh_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+def effect_fh_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L_eff(F, H) = KL(T^inv_Y(F(x_t), F(x_t+1)) || H(x_t, a_t)) (Eq. 7)."""
     inv_mean, inv_std = m.inv_Y(m.F(b["x"]), m.F(b["x_next"]))
     map_mean, map_std = m.H(b["x"], b["a"])
-    return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std)
+    return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std, per_dim=o.per_dim)
 
 
-def effect_gp_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+def effect_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L_eff(G, P) = KL(T^inv_X(G(y_t), G(y_t+1)) || P(y_t, u_t)) (Eq. 7)."""
     assert m.P is not None, "the symmetric effect term needs the map P"
     inv_mean, inv_std = m.inv_X(m.G(b["y"]), m.G(b["y_next"]))
     map_mean, map_std = m.P(b["y"], b["u"])
-    return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std)
+    return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std, per_dim=o.per_dim)
 
 
-def effect_prior_fh_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+def effect_prior_fh_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L1(T^inv_Y(F(x_t), F(x_t+1)), H0(a_t)) with the fixed action prior H0 (public code's phase 1)."""
-    return losses.effect_prior_loss(m.prior_target_action(b["a"]), *m.inv_Y(m.F(b["x"]), m.F(b["x_next"])))
+    return losses.effect_prior_loss(m.prior_target_action(b["a"]), *m.inv_Y(m.F(b["x"]), m.F(b["x_next"])), per_dim=o.per_dim)
 
 
-def effect_prior_gp_term(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+def effect_prior_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L1(T^inv_X(G(y_t), G(y_t+1)), P0(u_t)) with the fixed action prior P0."""
-    return losses.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])))
+    return losses.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])), per_dim=o.per_dim)
 
 
 #: term name -> (function, name of its weight in :class:`LossWeights`)
@@ -132,12 +143,12 @@ LOSS_TERMS: dict[str, tuple[LossTerm, str]] = {
 }
 
 
-def discriminator_loss(m: TransferModel, b: Batch, kind: str) -> torch.Tensor:
+def discriminator_loss(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """Both discriminators' losses on real states vs (detached) translated states."""
     with torch.no_grad():
         fake_x, fake_y = m.G(b["y"]), m.F(b["x"])
-    return losses.adversarial_discriminator_loss(m.D_X(b["x"]), m.D_X(fake_x), kind) + losses.adversarial_discriminator_loss(
-        m.D_Y(b["y"]), m.D_Y(fake_y), kind
+    return losses.adversarial_discriminator_loss(m.D_X(b["x"]), m.D_X(fake_x), o.adversarial) + losses.adversarial_discriminator_loss(
+        m.D_Y(b["y"]), m.D_Y(fake_y), o.adversarial
     )
 
 
@@ -226,8 +237,9 @@ def get_method(name: str) -> Method:
     return METHODS[name]
 
 
-def weighted_loss(method_phase: Phase, model: TransferModel, batch: Batch, weights: LossWeights, kind: str) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+def weighted_loss(method_phase: Phase, model: TransferModel, batch: Batch, weights: LossWeights,
+                  options: LossOptions) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Sum of a phase's weighted terms, and each term's (unweighted) value."""
-    parts = {name: LOSS_TERMS[name][0](model, batch, kind) for name in method_phase.terms}
+    parts = {name: LOSS_TERMS[name][0](model, batch, options) for name in method_phase.terms}
     total = sum(getattr(weights, LOSS_TERMS[name][1]) * value for name, value in parts.items())
     return total, parts  # type: ignore[return-value]

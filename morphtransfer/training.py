@@ -18,7 +18,7 @@ from tqdm.auto import tqdm
 from morphtransfer import losses
 from morphtransfer.config import InverseDynamicsConfig, TransferConfig
 from morphtransfer.data import DatasetError, Transitions
-from morphtransfer.methods import LOSS_TERMS, Batch, Method, TransferModel, discriminator_loss, weighted_loss
+from morphtransfer.methods import LOSS_TERMS, Batch, LossOptions, Method, TransferModel, discriminator_loss, weighted_loss
 from morphtransfer.nets import InverseDynamics
 
 SELECTION_CRITERIA = ("unpaired", "target-return", "last")
@@ -99,12 +99,12 @@ def train_inverse_dynamics(
     return {"history": history, "grad_steps_per_s": rate}
 
 
-def unpaired_criterion(model: TransferModel, method: Method, batch: Batch, kind: str) -> float:
+def unpaired_criterion(model: TransferModel, method: Method, batch: Batch, options: LossOptions) -> float:
     """Reward-free selection score (lower is better): held-out cycle + effect losses."""
     was_training = model.training
     model.eval()
     with torch.no_grad():
-        score = sum(LOSS_TERMS[name][0](model, batch, kind) for name in method.selection_terms)
+        score = sum(LOSS_TERMS[name][0](model, batch, options) for name in method.selection_terms)
     model.train(was_training)
     return float(score)
 
@@ -144,6 +144,8 @@ def fit_maps(
         raise ValueError("selection criterion 'unpaired' needs held-out data (data.holdout_fraction > 0)")
     if train.adversarial_loss not in ("gan", "lsgan"):
         raise ValueError(f"unknown adversarial loss {train.adversarial_loss!r}; use 'gan' or 'lsgan'")
+    if train.loss_reduction not in ("mean", "sum"):
+        raise ValueError(f"unknown loss_reduction {train.loss_reduction!r}; use 'mean' (over dims, the public code) or 'sum'")
     if train.threads:
         torch.set_num_threads(train.threads)
     torch.manual_seed(config.seed)
@@ -169,7 +171,7 @@ def fit_maps(
         lr=train.lr_maps, betas=tuple(train.adam_betas),
     )
     opt_disc = torch.optim.Adam(model.discriminator_parameters(), lr=train.lr_discriminators, betas=tuple(train.adam_betas))
-    kind = train.adversarial_loss
+    options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean")
 
     best_state, best_score, best_at = None, math.inf, None
     last_good = copy.deepcopy(model.state_dict())
@@ -179,7 +181,7 @@ def fit_maps(
         nonlocal best_state, best_score, best_at
         if selection.criterion == "unpaired":
             assert holdout is not None
-            score = unpaired_criterion(model, method, holdout, kind)
+            score = unpaired_criterion(model, method, holdout, options)
         elif selection.criterion == "target-return":
             assert target_return is not None
             score = -float(target_return(model))
@@ -204,11 +206,11 @@ def fit_maps(
             for step in range(steps):
                 batch = {**sample_x(), **sample_y()}
                 if phase.adversarial:
-                    d_loss = discriminator_loss(model, batch, kind)
+                    d_loss = discriminator_loss(model, batch, options)
                     opt_disc.zero_grad(set_to_none=True)
                     d_loss.backward()
                     opt_disc.step()
-                loss, parts = weighted_loss(phase, model, batch, train.weights, kind)
+                loss, parts = weighted_loss(phase, model, batch, train.weights, options)
                 opt_maps.zero_grad(set_to_none=True)
                 loss.backward()
                 opt_maps.step()

@@ -84,3 +84,13 @@ def test_effect_prior_loss_is_the_inverse_objective_with_prior_labels():
     noise = torch.tensor([[1.0, -1.0]])
     # sample = mean + noise * std = [0.6, -0.2]; |1 - 0.6| + |-1 + 0.2| = 1.2
     assert losses.effect_prior_loss(prior, mean, std, noise).item() == pytest.approx(1.2)
+
+
+def test_per_dim_reduction_divides_each_term_by_its_dims():
+    x, x_cyc = torch.tensor([[1.0, 2.0]]), torch.tensor([[1.5, 1.0]])  # |.|_1 = 1.5 over 2 dims
+    y, y_cyc = torch.tensor([[0.0, 0.0, 1.0]]), torch.tensor([[0.0, 2.0, 1.0]])  # 2.0 over 3 dims
+    assert losses.state_cycle_loss(x, x_cyc, y, y_cyc, per_dim=True).item() == pytest.approx(1.5 / 2 + 2.0 / 3)
+    mp, sp = torch.tensor([[0.0, 1.0]]), torch.tensor([[1.0, 0.5]])
+    mq, sq = torch.tensor([[1.0, 1.0]]), torch.tensor([[2.0, 0.5]])
+    total = losses.effect_cycle_loss(mp, sp, mq, sq).item()
+    assert losses.effect_cycle_loss(mp, sp, mq, sq, per_dim=True).item() == pytest.approx(total / 2)
