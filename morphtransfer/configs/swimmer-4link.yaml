@@ -47,7 +47,8 @@ eval:
   seed: 1000
   deterministic: true
 # Hand-made joint correspondence, used only by method ecc-prior: the new last joint
-# copies its neighbour (the source's last joint).
+# copies the first, as the public code does (copying its neighbour instead drives the
+# swimmer backwards: -106 vs 5.7 over 3 episodes, benchmarks/handmade_maps.py).
 action_prior:
-  source_to_target: [0, 1, 1]
+  source_to_target: [0, 1, 0]
   target_to_source: [0, 1]

@@ -1,0 +1,83 @@
+"""How far can a *hand-made* correspondence take the shipped source policy?
+
+    python benchmarks/handmade_maps.py [--episodes 10] [--seed 1000]
+
+A reference for the learned maps, not a method (it needs a person who knows both
+robots): G0 keeps the target observation entries that the source robot also has
+(dropping the added limb's joint angles and velocities), H0 copies each source motor's
+command to the target motors the pair config's ``action_prior`` names (the added limb
+copies its neighbour). Writes ``results/handmade-maps.json``, and prints the returns
+next to the source policy's own (oracle) and uniform random actions in the target.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import morphtransfer_envs
+from morphtransfer import load_transfer_config
+from morphtransfer.data import library_versions
+from morphtransfer.evaluation import evaluate_in_env
+from morphtransfer.zoo import load_policy
+
+OUT = Path(__file__).resolve().parent.parent / "results" / "handmade-maps.json"
+
+#: target observation indices that G0 keeps, in source order (layouts: 2 coordinates,
+#: qpos[1:] or qpos[2:], qvel; joints in MJCF body order, the added limb's last).
+STATE_INDEX = {
+    # 3-leg cheetah: qpos rootz rooty bthigh bshin bfoot fthigh fshin ffoot bthigh2 bshin2 bfoot2 (2-12),
+    # qvel rootx rootz rooty + the same nine joints (13-24): drop the second back leg.
+    "halfcheetah-3leg": [0, 1, *range(2, 10), *range(13, 22)],
+    # 4-link swimmer: qpos rot m1 m2 m3 (2-5), qvel vx vy vrot v1 v2 v3 (6-11): drop the last joint.
+    "swimmer-4link": [0, 1, 2, 3, 4, *range(6, 11)],
+}
+
+
+class HandmadeMaps(gym.Wrapper):
+    """The target env seen through G0 (observations) and H0 (actions), in source spaces."""
+
+    def __init__(self, target: gym.Env, source: gym.Env, state_index: list[int], action_index: list[int]):
+        super().__init__(target)
+        self.observation_space, self.action_space = source.observation_space, source.action_space
+        self.state_index, self.action_index = np.asarray(state_index), np.asarray(action_index)
+
+    def reset(self, **kwargs):
+        y, info = self.env.reset(**kwargs)
+        return y[self.state_index], info
+
+    def step(self, action):
+        y, r, terminated, truncated, info = self.env.step(np.asarray(action)[self.action_index])
+        return y[self.state_index], r, terminated, truncated, info
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=1000)
+    args = parser.parse_args()
+    results = {"episodes": args.episodes, "seeds": [args.seed, args.seed + args.episodes - 1], "versions": library_versions(), "pairs": {}}
+    for name, state_index in STATE_INDEX.items():
+        pair = morphtransfer_envs.get_pair(name)
+        policy = load_policy(pair.source_id)
+        source, target = gym.make(pair.source_id), gym.make(pair.target_id)
+        action_index = load_transfer_config(name).action_prior.source_to_target
+        handmade = evaluate_in_env(HandmadeMaps(target, source, state_index, action_index), policy, args.episodes, args.seed)
+        oracle = evaluate_in_env(source, policy, args.episodes, args.seed)
+        random = evaluate_in_env(gym.make(pair.target_id), None, args.episodes, args.seed)
+        row = {k: {"return_mean": d["return_mean"], "return_std": d["return_std"]}
+               for k, d in (("handmade_maps", handmade), ("oracle_in_source", oracle), ("random_policy_in_target", random))}
+        row.update(state_index=state_index, action_index=action_index)
+        results["pairs"][name] = row
+        print(f"{name}: hand-made maps {handmade['return_mean']:.1f} +- {handmade['return_std']:.1f}; "
+              f"oracle {oracle['return_mean']:.1f}; random {random['return_mean']:.1f}", flush=True)
+    OUT.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"wrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()
