@@ -1,0 +1,92 @@
+"""Where do learned maps go wrong? Compare them with the hand-made correspondence.
+
+    python benchmarks/diagnose_maps.py PAIR MODEL.pt --data DATA_DIR [--episodes 2]
+
+For a fitted model of ``halfcheetah-3leg`` or ``swimmer-4link`` (the pairs of
+``benchmarks/handmade_maps.py``), prints
+
+* per source dimension, on 5000 states of the target's random-action dataset
+  (``DATA_DIR/target.npz``): the mean |G(y) - G0(y)| and the mean of G(y), both in the
+  source's normalised units (0 = the dataset's mean; 1 = one std), and the correlation
+  of G(y) with G0(y);
+* the transferred return with each of the four combinations of learned / hand-made
+  state map and action map, and how often the target's actions sit at their bounds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+import morphtransfer_envs
+from morphtransfer import CrossDomainTransferWrapper, load_transfer_config
+from morphtransfer.data import Transitions
+from morphtransfer.zoo import load_policy
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from handmade_maps import STATE_INDEX  # noqa: E402
+
+
+def rollout(env: gym.Env, policy, state_map, action_map, episodes: int, seed: int) -> tuple[float, float]:
+    """Mean return and fraction of saturated target actions."""
+    returns, saturated = [], []
+    low, high = env.action_space.low, env.action_space.high
+    for k in range(episodes):
+        y, _ = env.reset(seed=seed + k)
+        total, done = 0.0, False
+        while not done:
+            x = state_map(y)
+            u = np.clip(action_map(x, policy.predict(x, deterministic=True)[0]), low, high)
+            saturated.append(np.mean((u <= low + 0.01 * (high - low)) | (u >= high - 0.01 * (high - low))))
+            y, r, terminated, truncated, _ = env.step(u)
+            total += float(r)
+            done = terminated or truncated
+        returns.append(total)
+    return float(np.mean(returns)), float(np.mean(saturated))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("pair", choices=sorted(STATE_INDEX))
+    parser.add_argument("model")
+    parser.add_argument("--data", required=True, help="folder with target.npz (written by 'collect')")
+    parser.add_argument("--episodes", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=1000)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    pair = morphtransfer_envs.get_pair(args.pair)
+    env = gym.make(pair.target_id)
+    wrapper = CrossDomainTransferWrapper.load(args.model, env)
+    policy = load_policy(pair.source_id)
+    state_index = np.asarray(STATE_INDEX[args.pair])
+    action_index = np.asarray(load_transfer_config(args.pair).action_prior.source_to_target)
+
+    target = Transitions.load(Path(args.data) / "target.npz")
+    y = target.obs[np.random.default_rng(0).choice(len(target), min(5000, len(target)), replace=False)]
+    mean, std = wrapper.source_normalizer.mean, wrapper.source_normalizer.std
+    learned, handmade = wrapper.translate_observation(y), y[:, state_index]
+    error = np.abs((learned - handmade) / std).mean(axis=0)
+    offset = ((learned - mean) / std).mean(axis=0)
+    corr = [np.corrcoef(learned[:, i], handmade[:, i])[0, 1] for i in range(learned.shape[1])]
+    print("dim  |G-G0|  mean G  corr(G, G0)")
+    for i, (e, m, c) in enumerate(zip(error, offset, corr)):
+        print(f"{i:3d}  {e:6.2f}  {m:6.2f}  {c:6.2f}")
+
+    maps = {
+        "G0": lambda obs: obs[state_index],
+        "G": lambda obs: wrapper.translate_observation(obs[None])[0],
+        "H0": lambda x, a: np.asarray(a)[action_index],
+        "H": lambda x, a: wrapper.translate_action(x[None], np.asarray(a)[None])[0],
+    }
+    for s_name, a_name in (("G0", "H0"), ("G", "H0"), ("G0", "H"), ("G", "H")):
+        ret, sat = rollout(env, policy, maps[s_name], maps[a_name], args.episodes, args.seed)
+        print(f"{s_name} + {a_name}: return {ret:8.1f}, actions at their bounds {sat:.0%}")
+
+
+if __name__ == "__main__":
+    main()
