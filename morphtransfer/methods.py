@@ -215,16 +215,16 @@ METHODS: dict[str, Method] = {
     ),
     "ecc-prior": Method(
         "ecc-prior",
-        "ECC as the public code trains it: a warm start whose effect term uses a hand-made joint "
-        "correspondence (action_prior), then all terms together with learned H and P",
+        "ECC as the public code trains it: a warm start whose effect terms use a hand-made joint "
+        "correspondence (action_prior), then all terms together with a learned H and P kept at the prior",
         (
             Phase("warm start (action prior)", ("adversarial", "state_cycle", "effect_prior_FH", "effect_prior_GP"),
                   "phase1_steps", adversarial=True, first_iteration_only=True),
-            Phase("joint (lambda1, lambda2 > 0)", ("adversarial", "state_cycle", "effect_FH", "effect_GP"), "phase2_steps",
+            Phase("joint (lambda1, lambda2 > 0)", ("adversarial", "state_cycle", "effect_FH", "effect_prior_GP"), "phase2_steps",
                   adversarial=True, state_lr_scale="phase2_state_lr_scale"),
         ),
-        symmetric=True,
-        selection_terms=("state_cycle", "effect_FH", "effect_GP"),
+        symmetric=True,  # P is built (and saved) but never trained: the public code keeps it at the prior
+        selection_terms=("state_cycle", "effect_FH", "effect_prior_GP"),
         needs_action_prior=True,
     ),
 }

@@ -48,7 +48,11 @@ def test_warm_start_runs_once_and_pulls_inverse_effects_to_the_prior(synthetic_d
     source, target = synthetic_data
     config = tiny_config(*PRIOR, "train.iterations=2")
     wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc-prior", config=config, seed=0)
+    p_before = [t.clone() for t in wrapper.model.P.parameters()]
+    h_before = [t.clone() for t in wrapper.model.H.parameters()]
     wrapper.fit(source, target, progress=False)
+    assert all(torch.equal(a, b) for a, b in zip(p_before, wrapper.model.P.parameters()))  # P stays at the prior
+    assert not all(torch.equal(a, b) for a, b in zip(h_before, wrapper.model.H.parameters()))  # H learns
     phases = [t["phase"] for t in wrapper.report.throughput]
     assert phases == ["iter 1/2 warm start (action prior)", "iter 1/2 joint (lambda1, lambda2 > 0)",
                       "iter 2/2 joint (lambda1, lambda2 > 0)"]
