@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 import json
 
+import torch
+
 from morphtransfer.cli import main
 from tests.conftest import TINY
 
@@ -47,3 +49,15 @@ def test_bad_input_exits_with_a_message(tmp_path, capsys):
     assert "not found" in capsys.readouterr().err
     assert main(["transfer", "pointmass-linear", "--set", "train.iterations=many", "--out", str(tmp_path)]) == 2
     assert "expected an integer" in capsys.readouterr().err
+
+
+def test_ecc_prior_needs_a_prior_and_takes_presets(tmp_path, capsys):
+    data = tmp_path / "data"
+    assert main(["collect", "pointmass-linear", "--out", str(data), *SETS]) == 0
+    fit = ["fit", "pointmass-linear", "--method", "ecc-prior", "--data", str(data), "--out", str(tmp_path / "m.pt"), *SETS]
+    assert main(fit) == 2
+    assert "needs an action prior" in capsys.readouterr().err
+    prior = ["--set", "action_prior.source_to_target=[1,0]", "--set", "action_prior.target_to_source=[1,0]"]
+    assert main([*fit, *prior, "--preset", "fixed-state-maps"]) == 0
+    saved = torch.load(tmp_path / "m.pt", weights_only=False)
+    assert saved["config"]["train"]["phase2_state_lr_scale"] == 0.0 and saved["config"]["method"] == "ecc-prior"

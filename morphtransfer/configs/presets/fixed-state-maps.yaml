@@ -1,0 +1,5 @@
+# F and G learn only before the effect-only / joint phases (phase-2 learning rate x 0).
+# With method ecc-prior this is what transferred on halfcheetah-3leg (results/README.md):
+# morphtransfer transfer halfcheetah-3leg --method ecc-prior --preset fixed-state-maps
+train:
+  phase2_state_lr_scale: 0.0
