@@ -38,8 +38,6 @@ class TransferModel(nn.Module):
             # Not saved in the state dict: they come from the config, which checkpoints hold.
             self.register_buffer("_prior_u_index", torch.as_tensor(action_prior.source_to_target, dtype=torch.long), persistent=False)
             self.register_buffer("_prior_a_index", torch.as_tensor(action_prior.target_to_source, dtype=torch.long), persistent=False)
-            for name, value in (("_a_low", a_low), ("_a_high", a_high), ("_u_low", u_low), ("_u_high", u_high)):
-                self.register_buffer(name, torch.as_tensor(np.asarray(value), dtype=torch.float32), persistent=False)
         self.F = StateMap(x_dim, y_dim, nets.map_hidden)
         self.G = StateMap(y_dim, x_dim, nets.map_hidden)
         self.H = ActionMap(x_dim, a_dim, u_low, u_high, nets.action_map_hidden, nets.min_std, nets.max_std)
@@ -51,15 +49,11 @@ class TransferModel(nn.Module):
 
     def prior_target_action(self, a: torch.Tensor) -> torch.Tensor:
         """H0(a): each target actuator copies its source actuator, rescaled between the boxes."""
-        k = self._prior_u_index
-        unit = (a[:, k] - self._a_low[k]) / (self._a_high[k] - self._a_low[k])
-        return self._u_low + unit * (self._u_high - self._u_low)
+        return _copy_actuators(a, self._prior_u_index, self.inv_X, self.inv_Y)
 
     def prior_source_action(self, u: torch.Tensor) -> torch.Tensor:
         """P0(u): each source actuator copies its target actuator, rescaled between the boxes."""
-        k = self._prior_a_index
-        unit = (u[:, k] - self._u_low[k]) / (self._u_high[k] - self._u_low[k])
-        return self._a_low + unit * (self._a_high - self._a_low)
+        return _copy_actuators(u, self._prior_a_index, self.inv_Y, self.inv_X)
 
     def state_map_parameters(self) -> list[nn.Parameter]:
         """Parameters of the state maps F and G."""
@@ -72,6 +66,15 @@ class TransferModel(nn.Module):
 
     def discriminator_parameters(self) -> list[nn.Parameter]:
         return list(self.D_X.parameters()) + list(self.D_Y.parameters())
+
+
+def _copy_actuators(action: torch.Tensor, index: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
+    """``out_i = action[index_i]`` mapped from ``from_box``'s action box to ``to_box``'s.
+
+    The boxes are those of the domains' inverse models (their ``low``/``high`` buffers).
+    """
+    unit = (action[:, index] - from_box.low[index]) / (from_box.high[index] - from_box.low[index])
+    return to_box.low + unit * (to_box.high - to_box.low)
 
 
 def _check_prior(index: list[int], from_dim: int, to_dim: int, name: str, from_role: str, to_role: str) -> None:

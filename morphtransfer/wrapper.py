@@ -52,7 +52,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
         target_env: the env of the target robot (wrapped).
         source_env: the env of the source robot, or its Gymnasium ID: only its
             spaces (and ID, for data collection) are used.
-        method: ``"ecc"``, ``"ecc-nosym"`` (see :data:`morphtransfer.methods.METHODS`).
+        method: ``"ecc"``, ``"ecc-nosym"``, ``"ecc-prior"`` (see :data:`morphtransfer.methods.METHODS`).
         config: a :class:`TransferConfig`, a pair name / YAML path to load one from,
             or ``None`` for the defaults.
         seed: seed of data collection, network initialisation and sampling.
