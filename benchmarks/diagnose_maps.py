@@ -26,28 +26,11 @@ import torch
 import morphtransfer_envs
 from morphtransfer import CrossDomainTransferWrapper, load_transfer_config
 from morphtransfer.data import Transitions
+from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer.zoo import load_policy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from handmade_maps import STATE_INDEX  # noqa: E402
-
-
-def rollout(env: gym.Env, policy, state_map, action_map, episodes: int, seed: int) -> tuple[float, float]:
-    """Mean return and fraction of saturated target actions."""
-    returns, saturated = [], []
-    low, high = env.action_space.low, env.action_space.high
-    for k in range(episodes):
-        y, _ = env.reset(seed=seed + k)
-        total, done = 0.0, False
-        while not done:
-            x = state_map(y)
-            u = np.clip(action_map(x, policy.predict(x, deterministic=True)[0]), low, high)
-            saturated.append(np.mean((u <= low + 0.01 * (high - low)) | (u >= high - 0.01 * (high - low))))
-            y, r, terminated, truncated, _ = env.step(u)
-            total += float(r)
-            done = terminated or truncated
-        returns.append(total)
-    return float(np.mean(returns)), float(np.mean(saturated))
+from handmade_maps import STATE_INDEX, MappedEnv, index_maps  # noqa: E402
 
 
 def main() -> None:
@@ -63,13 +46,12 @@ def main() -> None:
     env = gym.make(pair.target_id)
     wrapper = CrossDomainTransferWrapper.load(args.model, env)
     policy = load_policy(pair.source_id)
-    state_index = np.asarray(STATE_INDEX[args.pair])
-    action_index = np.asarray(load_transfer_config(args.pair).action_prior.source_to_target)
+    G0, H0 = index_maps(STATE_INDEX[args.pair], load_transfer_config(args.pair).action_prior.source_to_target)
 
     target = Transitions.load(Path(args.data) / "target.npz")
     y = target.obs[np.random.default_rng(0).choice(len(target), min(5000, len(target)), replace=False)]
     mean, std = wrapper.source_normalizer.mean, wrapper.source_normalizer.std
-    learned, handmade = wrapper.translate_observation(y), y[:, state_index]
+    learned, handmade = wrapper.translate_observation(y), G0(y)
     error = np.abs((learned - handmade) / std).mean(axis=0)
     offset = ((learned - mean) / std).mean(axis=0)
     corr = [np.corrcoef(learned[:, i], handmade[:, i])[0, 1] for i in range(learned.shape[1])]
@@ -78,14 +60,16 @@ def main() -> None:
         print(f"{i:3d}  {e:6.2f}  {m:6.2f}  {c:6.2f}")
 
     maps = {
-        "G0": lambda obs: obs[state_index],
+        "G0": G0,
         "G": lambda obs: wrapper.translate_observation(obs[None])[0],
-        "H0": lambda x, a: np.asarray(a)[action_index],
-        "H": lambda x, a: wrapper.translate_action(x[None], np.asarray(a)[None])[0],
+        "H0": H0,
+        "H": lambda x, a: wrapper.translate_action(x[None], a[None])[0],
     }
+    source = gym.make(pair.source_id)
     for s_name, a_name in (("G0", "H0"), ("G", "H0"), ("G0", "H"), ("G", "H")):
-        ret, sat = rollout(env, policy, maps[s_name], maps[a_name], args.episodes, args.seed)
-        print(f"{s_name} + {a_name}: return {ret:8.1f}, actions at their bounds {sat:.0%}")
+        mapped = MappedEnv(env, source, maps[s_name], maps[a_name])
+        ret = evaluate_in_env(mapped, policy, args.episodes, args.seed)["return_mean"]
+        print(f"{s_name} + {a_name}: return {ret:8.1f}, actions at their bounds {mapped.saturated:.0%}")
 
 
 if __name__ == "__main__":
