@@ -23,10 +23,27 @@ import torch
 import morphtransfer_envs  # noqa: F401
 from morphtransfer import CrossDomainTransferWrapper, collect, evaluate_transfer, load_transfer_config
 from morphtransfer.evaluation import evaluate_in_env
-from morphtransfer_envs.synthetic import PointMassController
+from morphtransfer_envs.synthetic import PointMassController, find_linear_env
 
 SOURCE, TARGET = "MorphTransfer/PointMass-v0", "MorphTransfer/PointMassLinear-v0"
 PRIOR = ["action_prior.source_to_target=[1,0]", "action_prior.target_to_source=[1,0]"]
+
+
+def fit_synthetic(method: str, seed: int, overrides: list[str]):
+    """Collect the pair's data (source seed 0, target seed 99) and fit; returns what scoring needs."""
+    torch.set_num_threads(1)
+    config = load_transfer_config("pointmass-linear", overrides=[f"seed={seed}", *PRIOR, *overrides])
+    source = collect(SOURCE, config.data.episodes, seed=0, progress=False)
+    target = collect(TARGET, config.data.episodes, seed=99, progress=False)
+    env = gym.make(TARGET)
+    wrapper = CrossDomainTransferWrapper(env, SOURCE, method=method, config=config, seed=seed).fit(source, target, progress=False)
+    return wrapper, source, target, find_linear_env(env)
+
+
+def state_map_error(wrapper: CrossDomainTransferWrapper, source, target, lin) -> np.ndarray:
+    """Mean |G(y) - G*(y)| per source dimension on 5000 target states, in normalised units."""
+    y = target.obs[:5000]
+    return np.abs((wrapper.translate_observation(y) - lin.true_source_state(y)) / source.normalizer.std).mean(axis=0)
 
 
 def main() -> None:
@@ -35,18 +52,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = parser.parse_args()
-    torch.set_num_threads(1)
-    config = load_transfer_config("pointmass-linear", overrides=[f"seed={args.seed}", *PRIOR, *args.set])
-    source = collect(SOURCE, config.data.episodes, seed=0, progress=False)
-    target = collect(TARGET, config.data.episodes, seed=99, progress=False)
-    env = gym.make(TARGET)
     start = time.time()
-    wrapper = CrossDomainTransferWrapper(env, SOURCE, method=args.method, config=config, seed=args.seed).fit(source, target, progress=False)
-    lin = env
-    while not hasattr(lin, "true_source_state"):
-        lin = lin.env
-    y = target.obs[:5000]
-    g_error = np.abs((wrapper.translate_observation(y) - lin.true_source_state(y)) / source.normalizer.std).mean(axis=0)
+    wrapper, source, target, lin = fit_synthetic(args.method, args.seed, args.set)
+    g_error = state_map_error(wrapper, source, target, lin)
     rng = np.random.default_rng(0)
     x = source.obs[rng.choice(len(source), 500)]
     a = rng.uniform(-1, 1, (500, 2)).astype(np.float32)

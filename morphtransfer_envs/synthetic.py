@@ -103,6 +103,15 @@ class LinearlyMappedEnv(gym.Wrapper):
         return self._obs(x), r, te, tr, info
 
 
+def find_linear_env(env: gym.Env) -> LinearlyMappedEnv:
+    """The :class:`LinearlyMappedEnv` inside a made env: it knows the true correspondence."""
+    while not isinstance(env, LinearlyMappedEnv):
+        if not hasattr(env, "env"):
+            raise TypeError("this env has no LinearlyMappedEnv inside (is it MorphTransfer/PointMassLinear-v0?)")
+        env = env.env
+    return env
+
+
 def make_point_mass_linear(seed: int = 0, mixing: str = "permutation", **kwargs: Any) -> gym.Env:
     return LinearlyMappedEnv(PointMassEnv(**kwargs), seed=seed, mixing=mixing)
 

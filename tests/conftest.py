@@ -47,13 +47,6 @@ def fitted(synthetic_data):
     return wrapper.fit(source, target, progress=False)
 
 
-def linear_env(env: gym.Env):
-    """The LinearlyMappedEnv inside a made env (it knows the true correspondence)."""
-    while not hasattr(env, "true_source_state"):
-        env = env.env
-    return env
-
-
 class FixedAffine(nn.Module):
     """out = in @ A.T + b, with no trainable parameters (a known state map)."""
 

@@ -10,7 +10,8 @@ import torch
 from morphtransfer import CrossDomainTransferWrapper, evaluate_transfer
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer_envs.synthetic import PointMassController
-from tests.conftest import SOURCE_ID, TARGET_ID, linear_env, tiny_config, true_state_maps
+from morphtransfer_envs.synthetic import find_linear_env
+from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config, true_state_maps
 
 
 def test_inverse_dynamics_recovers_the_true_actions(fitted, synthetic_data):
@@ -34,17 +35,18 @@ def with_true_state_maps(synthetic_data):
         "train.lr_maps=0.003", "inverse_dynamics.steps=1500", "selection.criterion=last",
     )
     wrapper = CrossDomainTransferWrapper(target_env, SOURCE_ID, config=config, seed=0)
-    wrapper.model.F, wrapper.model.G = true_state_maps(linear_env(target_env), source.normalizer, target.normalizer)
+    wrapper.model.F, wrapper.model.G = true_state_maps(find_linear_env(target_env), source.normalizer, target.normalizer)
     return wrapper.fit(source, target, progress=False)
 
 
 def test_effect_loss_recovers_the_action_map(with_true_state_maps, synthetic_data):
     source, _ = synthetic_data
-    lin = linear_env(with_true_state_maps.env)
+    lin = find_linear_env(with_true_state_maps.env)
     rng = np.random.default_rng(0)
     x = source.obs[rng.choice(len(source), 500)]
     a = rng.uniform(-1, 1, size=(500, 2)).astype(np.float32)
     err = np.abs(with_true_state_maps.translate_action(x, a) - lin.true_target_action(a)).mean(axis=0)
+    print(f"H error per action {err.round(3)} for half-ranges {np.abs(lin.scale)}")  # quoted in the README (pytest -s)
     assert np.all(err < 0.15 * np.abs(lin.scale)), err  # box +-|scale|; a random map errs ~0.5|scale|
 
 
@@ -54,6 +56,7 @@ def test_policy_keeps_its_return_through_the_wrapper(with_true_state_maps):
     random_policy = evaluate_in_env(gym.make(SOURCE_ID), None, episodes=5, seed=100)["return_mean"]
     transferred = evaluate_transfer(with_true_state_maps, policy, episodes=5, seed=100, progress=False)
     kept = (transferred["return_mean"] - random_policy) / (oracle - random_policy)
+    print(f"return kept through the wrapper: {kept:.0%}")  # quoted in the README (pytest -s)
     assert kept > 0.8, (oracle, random_policy, transferred["return_mean"])
     assert transferred["alignment_l2_mean"] < 1e-3  # G is exact here
 
