@@ -104,9 +104,10 @@ def _fit(pair, config: TransferConfig, source, target, out: Path, policy=None):
     wrapper = CrossDomainTransferWrapper(gym.make(pair.target_id), gym.make(pair.source_id), method=config.method, config=config, seed=config.seed)
     start = time.time()
     wrapper.fit(source, target, policy=policy)
+    seconds = time.time() - start
     wrapper.save(out)
-    print(f"wrote {out} (fit in {time.time() - start:.0f} s; selection: {wrapper.report.selection})")
-    return wrapper, time.time() - start
+    print(f"wrote {out} (fit in {seconds:.0f} s; selection: {wrapper.report.selection})")
+    return wrapper, seconds
 
 
 def _policy(pair, args: argparse.Namespace):

@@ -256,7 +256,6 @@ def collect(
         next_obs=np.concatenate([e["next_obs"] for e in flat]).astype(np.float32),
         episode=np.concatenate([np.full(len(e["obs"]), i, dtype=np.int32) for i, e in enumerate(flat)]),
         terminated=np.concatenate([e["terminated"] for e in flat]).astype(bool),
-        meta=meta,
+        meta=meta,  # its std_floor is what __post_init__ fits the normaliser with
     )
-    data.normalizer = Normalizer.fit(data.obs, std_floor)
     return data
