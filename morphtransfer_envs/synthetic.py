@@ -1,7 +1,10 @@
 """A tiny synthetic pair with a known correspondence, for tests and sanity checks.
 
 ``PointMassEnv`` is a 2D point mass with different gains and damping per axis (so
-that no rotation or reflection of the plane is a symmetry of its dynamics).
+that no rotation or reflection of the plane is a symmetry of its dynamics), held by a
+spring (so that its dynamics, and with them an inverse-dynamics model, depend on the
+position as a robot's depend on its joint angles; a free point mass is translation
+invariant, and nothing that reads transitions could tell where it is).
 ``LinearlyMappedEnv`` turns it into a "different robot" whose observation is
 ``y = [p, W x]`` (the true position first, then an invertible linear mix of the whole
 state) and whose action is a permutation and scaling of the source's. The ground
@@ -17,20 +20,20 @@ import numpy as np
 
 
 class PointMassEnv(gym.Env):
-    """Drive a point mass to a goal, with lopsided thrusters and a current.
+    """Drive a point mass to a goal, with lopsided thrusters, a current and a spring.
 
     Observation (px, py, vx, vy), action in [-1, 1]^2, reward ``-||p - goal||``. Each
     axis has its own gain and damping, and pushes harder forwards than backwards
-    (``backward`` is the ratio); a current drifts the mass along +x. So every state
-    dimension has its own skewed distribution under random actions and the
-    correspondence to a linearly mapped copy is identifiable from unpaired states
-    (a symmetric point mass would admit rotations and reflections).
+    (``backward`` is the ratio); a current drifts the mass along +x and a spring of
+    stiffness ``spring`` pulls it to ``center``. So every state dimension has its own
+    skewed distribution under random actions, and the action that explains a
+    transition depends on the position as well as on the change of velocity.
     """
 
     metadata = {"render_modes": []}
 
     def __init__(self, gains=(1.0, 0.6), damping=(0.8, 0.6), backward=(0.3, 0.5), current: float = 0.2,
-                 goal=(1.5, 0.5), dt: float = 0.1):
+                 goal=(1.5, 0.5), dt: float = 0.1, spring: float = 1.0, center=(0.75, 0.25)):
         self.gains, self.damping, self.backward = np.asarray(gains), np.asarray(damping), np.asarray(backward)
         self.dims = len(self.gains)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(2 * self.dims,), dtype=np.float64)
@@ -38,6 +41,7 @@ class PointMassEnv(gym.Env):
         self.drift = np.zeros(self.dims)
         self.drift[0] = current
         self.dt, self.goal = dt, np.asarray(goal)
+        self.spring, self.center = float(spring), np.asarray(center, dtype=np.float64)
         self.state = np.zeros(2 * self.dims)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -50,7 +54,8 @@ class PointMassEnv(gym.Env):
         action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         thrust = self.gains * np.where(action > 0, action, self.backward * action)
         d = self.dims
-        velocity = self.damping * self.state[d:] + (thrust + self.drift) * self.dt * 10
+        pull = -self.spring * (self.state[:d] - self.center)
+        velocity = self.damping * self.state[d:] + (thrust + self.drift + pull) * self.dt * 10
         position = self.state[:d] + velocity * self.dt
         self.state = np.concatenate([position, velocity])
         reward = -float(np.linalg.norm(position - self.goal))
@@ -60,7 +65,7 @@ class PointMassEnv(gym.Env):
 class LinearlyMappedEnv(gym.Wrapper):
     """The point mass seen as another robot: ``y = [p, W x]``, ``u = S a[perm]``."""
 
-    def __init__(self, env: gym.Env, seed: int = 0, mixing: str = "permutation"):
+    def __init__(self, env: gym.Env, seed: int = 0, mixing: str = "permutation", action_scale=(2.0, 0.5, 1.5)):
         super().__init__(env)
         rng = np.random.default_rng(seed)
         n = env.observation_space.shape[0]
@@ -76,7 +81,9 @@ class LinearlyMappedEnv(gym.Wrapper):
             raise ValueError(f"mixing must be 'permutation' or 'dense', got {mixing!r}")
         self.k = env.action_space.shape[0]  # number of coordinates (= action dims)
         self.perm = np.arange(self.k)[::-1].copy()
-        self.scale = np.array([-2.0, 0.5, 1.5][: self.k])  # a sign flip, a shrink, a stretch
+        self.scale = np.asarray(action_scale, dtype=np.float64)[: self.k]  # default: a stretch, a shrink, a stretch
+        if len(self.scale) != self.k or np.any(self.scale == 0):
+            raise ValueError(f"action_scale needs {self.k} non-zero entries, got {action_scale!r}")
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(n + self.k,), dtype=np.float64)
         high = np.abs(self.scale).astype(np.float32)
         self.action_space = gym.spaces.Box(-high, high, dtype=np.float32)
@@ -112,15 +119,23 @@ def find_linear_env(env: gym.Env) -> LinearlyMappedEnv:
     return env
 
 
-def make_point_mass_linear(seed: int = 0, mixing: str = "permutation", **kwargs: Any) -> gym.Env:
-    return LinearlyMappedEnv(PointMassEnv(**kwargs), seed=seed, mixing=mixing)
+def make_point_mass_linear(seed: int = 0, mixing: str = "permutation", action_scale=(2.0, 0.5, 1.5), **kwargs: Any) -> gym.Env:
+    """The synthetic target: ``kwargs`` go to :class:`PointMassEnv`, the rest to :class:`LinearlyMappedEnv`."""
+    return LinearlyMappedEnv(PointMassEnv(**kwargs), seed=seed, mixing=mixing, action_scale=action_scale)
 
 
 class PointMassController:
-    """A hand-written source policy (PD control to the goal) with SB3's ``predict``."""
+    """A hand-written source policy with SB3's ``predict``: PD control to the goal.
 
-    def __init__(self, goal=(1.5, 0.5), kp: float = 1.5, kd: float = 1.0, feedforward=(-0.3, 0.0)):
-        self.goal, self.kp, self.kd, self.feedforward = np.asarray(goal), kp, kd, np.asarray(feedforward)
+    Its feedforward is the thrust that holds the mass at the goal against the spring
+    and the current of ``env`` (a default :class:`PointMassEnv` if none is given).
+    """
+
+    def __init__(self, env: PointMassEnv | None = None, kp: float = 1.5, kd: float = 1.0):
+        env = env if env is not None else PointMassEnv()
+        self.goal, self.kp, self.kd = env.goal, kp, kd
+        force = env.spring * (env.goal - env.center) - env.drift  # the thrust that balances them at the goal
+        self.feedforward = force / (env.gains * np.where(force > 0, 1.0, env.backward))
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(observation)

@@ -12,8 +12,6 @@ from morphtransfer.config import ActionPriorConfig, NetConfig
 from morphtransfer.methods import get_method
 from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config
 
-PRIOR = ["action_prior.source_to_target=[1,0]", "action_prior.target_to_source=[1,0]"]
-
 
 def build(prior: ActionPriorConfig | None):
     a_low, a_high = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
@@ -46,7 +44,7 @@ def test_prior_is_required_and_checked():
 def test_warm_start_runs_once_and_pulls_inverse_effects_to_the_prior(synthetic_data, tmp_path):
     torch.set_num_threads(1)
     source, target = synthetic_data
-    config = tiny_config(*PRIOR, "train.iterations=2")
+    config = tiny_config("train.iterations=2")  # the pair config holds the prior
     wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc-prior", config=config, seed=0)
     p_before = [t.clone() for t in wrapper.model.P.parameters()]
     h_before = [t.clone() for t in wrapper.model.H.parameters()]

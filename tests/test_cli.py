@@ -55,9 +55,9 @@ def test_ecc_prior_needs_a_prior_and_takes_presets(tmp_path, capsys):
     data = tmp_path / "data"
     assert main(["collect", "pointmass-linear", "--out", str(data), *SETS]) == 0
     fit = ["fit", "pointmass-linear", "--method", "ecc-prior", "--data", str(data), "--out", str(tmp_path / "m.pt"), *SETS]
-    assert main(fit) == 2
+    no_prior = ["--set", "action_prior.source_to_target=[]", "--set", "action_prior.target_to_source=[]"]
+    assert main([*fit, *no_prior]) == 2
     assert "needs an action prior" in capsys.readouterr().err
-    prior = ["--set", "action_prior.source_to_target=[1,0]", "--set", "action_prior.target_to_source=[1,0]"]
-    assert main([*fit, *prior, "--preset", "fixed-state-maps"]) == 0
+    assert main([*fit, "--preset", "fixed-state-maps"]) == 0  # the pair config's prior
     saved = torch.load(tmp_path / "m.pt", weights_only=False)
     assert saved["config"]["train"]["phase2_state_lr_scale"] == 0.0 and saved["config"]["method"] == "ecc-prior"

@@ -7,11 +7,13 @@ import numpy as np
 import pytest
 import torch
 
-from morphtransfer import CrossDomainTransferWrapper, evaluate_transfer
+from morphtransfer import CrossDomainTransferWrapper, collect, evaluate_transfer, load_transfer_config
 from morphtransfer.evaluation import evaluate_in_env
-from morphtransfer_envs.synthetic import PointMassController
-from morphtransfer_envs.synthetic import find_linear_env
+from morphtransfer_envs.synthetic import PointMassController, find_linear_env
 from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config, true_state_maps
+
+#: The pair's config cut to ~15 s of CPU: 100 episodes (5k transitions) per domain, one iteration.
+SMALL = ["data.episodes=100", "inverse_dynamics.steps=1000", "train.iterations=1"]
 
 
 def test_inverse_dynamics_recovers_the_true_actions(fitted, synthetic_data):
@@ -51,13 +53,10 @@ def test_effect_loss_recovers_the_action_map(with_true_state_maps, synthetic_dat
 
 
 def test_policy_keeps_its_return_through_the_wrapper(with_true_state_maps):
-    policy = PointMassController()
-    oracle = evaluate_in_env(gym.make(SOURCE_ID), policy, episodes=5, seed=100)["return_mean"]
-    random_policy = evaluate_in_env(gym.make(SOURCE_ID), None, episodes=5, seed=100)["return_mean"]
-    transferred = evaluate_transfer(with_true_state_maps, policy, episodes=5, seed=100, progress=False)
-    kept = (transferred["return_mean"] - random_policy) / (oracle - random_policy)
+    kept = kept_share(with_true_state_maps)
     print(f"return kept through the wrapper: {kept:.0%}")  # quoted in the README (pytest -s)
-    assert kept > 0.8, (oracle, random_policy, transferred["return_mean"])
+    assert kept > 0.8, kept
+    transferred = evaluate_transfer(with_true_state_maps, PointMassController(), episodes=2, seed=100, progress=False)
     assert transferred["alignment_l2_mean"] < 1e-3  # G is exact here
 
 
@@ -69,7 +68,7 @@ def test_random_maps_lose_the_return_and_the_alignment(with_true_state_maps, syn
     good = evaluate_transfer(with_true_state_maps, policy, episodes=5, seed=100, progress=False)
     bad = evaluate_transfer(random_maps, policy, episodes=5, seed=100, progress=False)
     assert bad["alignment_l2_mean"] > 100 * max(good["alignment_l2_mean"], 1e-4)
-    assert bad["return_mean"] < good["return_mean"] - 20
+    assert kept_share(random_maps) < 0.4 < 0.8 < kept_share(with_true_state_maps)
     assert len(good["alignment_l1_per_step"]) == gym.make(TARGET_ID).spec.max_episode_steps
 
 
@@ -97,3 +96,69 @@ def test_target_return_selection_is_labelled_and_needs_a_policy(synthetic_data):
 def test_throughput_is_reported(fitted):
     phases = fitted.report.throughput
     assert len(phases) == 2 and all(p["grad_steps_per_s"] > 0 and p["transitions_per_s"] > 0 for p in phases)
+
+
+def kept_share(wrapper: CrossDomainTransferWrapper, episodes: int = 5, seed: int = 100) -> float:
+    """(transferred - random) / (oracle - random) for the point-mass controller."""
+    policy = PointMassController()
+    oracle = evaluate_in_env(gym.make(SOURCE_ID), policy, episodes=episodes, seed=seed)["return_mean"]
+    random_policy = evaluate_in_env(gym.make(SOURCE_ID), None, episodes=episodes, seed=seed)["return_mean"]
+    transferred = evaluate_transfer(wrapper, policy, episodes=episodes, seed=seed, progress=False)["return_mean"]
+    return (transferred - random_policy) / (oracle - random_policy)
+
+
+@pytest.fixture(scope="module")
+def learned_maps():
+    """All maps learned from unpaired data: ecc-prior (the joint pairing only), F and G fixed after the warm start."""
+    torch.set_num_threads(1)
+    config = load_transfer_config("pointmass-linear", overlays=["fixed-state-maps"], overrides=SMALL)
+    source = collect(SOURCE_ID, config.data.episodes, seed=0, progress=False)
+    target = collect(TARGET_ID, config.data.episodes, seed=99, progress=False)
+    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc-prior", config=config, seed=0)
+    return wrapper.fit(source, target, progress=False), source, target
+
+
+def test_learned_maps_recover_the_known_correspondence(learned_maps):
+    wrapper, source, target = learned_maps
+    lin = find_linear_env(wrapper.env)
+    y = target.obs[:2000]
+    g_error = np.abs((wrapper.translate_observation(y) - lin.true_source_state(y)) / source.normalizer.std).mean(axis=0)
+    rng = np.random.default_rng(0)
+    x, a = source.obs[rng.choice(len(source), 500)], rng.uniform(-1, 1, size=(500, 2)).astype(np.float32)
+    h_error = np.abs(wrapper.translate_action(x, a) - lin.true_target_action(a)).mean(axis=0) / np.abs(lin.scale)
+    print(f"learned G error per source dim (px py vx vy, normalised) {g_error.round(3)}; H error / |S| {h_error.round(3)}")
+    assert np.all(g_error < 0.2), g_error  # an unrelated map errs ~1.1, a sign flip ~1.6
+    assert np.all(h_error < 0.2), h_error  # a random map errs ~0.5
+
+
+def test_learned_maps_align_and_keep_the_return(learned_maps):
+    wrapper, source, target = learned_maps
+    random_maps = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, config=tiny_config(), seed=1)
+    random_maps.source_normalizer, random_maps.target_normalizer = source.normalizer, target.normalizer
+    learned = evaluate_transfer(wrapper, PointMassController(), episodes=5, seed=100, progress=False)["alignment_l2_mean"]
+    baseline = evaluate_transfer(random_maps, PointMassController(), episodes=5, seed=100, progress=False)["alignment_l2_mean"]
+    kept = kept_share(wrapper)
+    print(f"learned maps: alignment L2 {learned:.4f} (random maps {baseline:.3f}); return kept {kept:.0%}")
+    assert learned < 0.05 * baseline, (learned, baseline)
+    assert kept > 0.8, kept
+
+
+@pytest.mark.parametrize("spring", [0.0, 1.0])
+def test_controller_holds_the_mass_at_the_goal_against_spring_and_current(spring):
+    from morphtransfer_envs.synthetic import PointMassEnv
+
+    env = PointMassEnv(spring=spring)
+    policy = PointMassController(env)
+    x, _ = env.reset(seed=0)
+    for _ in range(200):
+        x, *_ = env.step(policy.predict(x)[0])
+    assert np.allclose(x[:2], env.goal, atol=0.02) and np.allclose(x[2:], 0, atol=0.02), x
+
+
+def test_linear_target_checks_its_action_scale():
+    from morphtransfer_envs.synthetic import make_point_mass_linear
+
+    env = make_point_mass_linear(action_scale=(-2.0, 0.5))
+    assert env.action_space.high.tolist() == [2.0, 0.5] and env.true_target_action(np.array([1.0, 1.0])).tolist() == [-2.0, 0.5]
+    with pytest.raises(ValueError, match="non-zero"):
+        make_point_mass_linear(action_scale=(1.0, 0.0))

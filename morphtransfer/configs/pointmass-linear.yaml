@@ -35,3 +35,10 @@ selection:
 eval:
   episodes: 10
   seed: 1000
+# The joint pairing for method ecc-prior: target motor 0 is source motor 1 and the
+# other way round (the pair's true H* = S a[perm] with perm = [1, 0]). It states which
+# motor drives which and, by copying, that each pushes the same way; it does not say
+# by how much beyond the action boxes, and nothing about the state map.
+action_prior:
+  source_to_target: [1, 0]
+  target_to_source: [1, 0]
