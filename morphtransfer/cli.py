@@ -210,7 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_collect)
 
     p = pair_command("fit", "learn the maps of a pair and save them")
-    p.add_argument("--method", help="ecc | ecc-nosym (default: the config's)")
+    p.add_argument("--method", help="ecc | ecc-nosym | ecc-prior, see morphtransfer.methods (default: the config's)")
     p.add_argument("--data", help="folder written by 'collect' (default: collect next to --out)")
     p.add_argument("--out", required=True, help="checkpoint file to write (e.g. runs/ecc.pt)")
     p.add_argument("--policy", help="source policy zip (only for selection.criterion=target-return)")
@@ -228,7 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_evaluate)
 
     p = pair_command("transfer", "collect, fit and evaluate a pair in one go")
-    p.add_argument("--method", help="ecc | ecc-nosym (default: the config's)")
+    p.add_argument("--method", help="ecc | ecc-nosym | ecc-prior, see morphtransfer.methods (default: the config's)")
     p.add_argument("--policy", help="source policy zip (default: the shipped policy)")
     p.add_argument("--algo", default="td3")
     p.add_argument("--out", help="run folder (default: runs/<pair>-<method>-seed<seed>[-<preset>])")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 
+import pytest
 import torch
 
 from morphtransfer.cli import main
@@ -61,3 +62,13 @@ def test_ecc_prior_needs_a_prior_and_takes_presets(tmp_path, capsys):
     assert main([*fit, "--preset", "fixed-state-maps"]) == 0  # the pair config's prior
     saved = torch.load(tmp_path / "m.pt", weights_only=False)
     assert saved["config"]["train"]["phase2_state_lr_scale"] == 0.0 and saved["config"]["method"] == "ecc-prior"
+
+
+@pytest.mark.parametrize("command", ["fit", "transfer"])
+def test_help_names_every_method(command, capsys):
+    from morphtransfer.methods import METHODS
+
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert all(name in text.split() or f"{name}," in text for name in METHODS), text
