@@ -218,6 +218,10 @@ class TrainConfig:
             public code's ``nn.L1Loss`` (its weights 10/50/50 were tuned so);
             ``"sum"``: summed, as the equations write the norms. With 19-25 state
             dims, ``sum`` makes the cycle term ~20x heavier against the adversarial one.
+        effect_loss: ``"kl"``: Gaussian inverse models (Eq. 8-9) and the KL of Eq. 7,
+            as the paper; ``"l1"``: as the public code, deterministic inverse models
+            (trained with L1 on their mean) and the L1 distance between their mean
+            and the action map's mean.
     """
 
     iterations: int = 3
@@ -233,6 +237,7 @@ class TrainConfig:
     select_every: int = 1000
     phase2_state_lr_scale: float = 1.0
     loss_reduction: str = "mean"
+    effect_loss: str = "kl"
     threads: int = 0  # torch threads; 0 keeps torch's default
 
 

@@ -81,6 +81,11 @@ def effect_cycle_loss(inverse_mean: torch.Tensor, inverse_std: torch.Tensor, map
     return kl / inverse_mean.shape[-1] if per_dim else kl
 
 
+def effect_l1_loss(inverse_mean: torch.Tensor, map_mean: torch.Tensor, per_dim: bool = False) -> torch.Tensor:
+    """Eq. 7 as the public code computes it: E||T^inv_Y(F(x_t), F(x_t+1)) - H(x_t, a_t)||_1 (deterministic maps)."""
+    return l1(inverse_mean, map_mean, per_dim)
+
+
 def effect_prior_loss(prior_action: torch.Tensor, inverse_mean: torch.Tensor, inverse_std: torch.Tensor,
                       noise: torch.Tensor | None = None, per_dim: bool = False) -> torch.Tensor:
     """Effect term against a fixed action prior H0 (the public code's first phase; not in the paper).

@@ -94,6 +94,18 @@ class LossOptions:
 
     adversarial: str = "lsgan"  # "lsgan" | "gan"
     per_dim: bool = True  # average norms/KLs over dimensions (the public code) instead of summing
+    effect: str = "kl"  # "kl" (Eq. 7, Gaussian) | "l1" (the public code: means only, deterministic inverse models)
+
+    def effect_loss(self, inv_mean, inv_std, map_mean, map_std) -> torch.Tensor:
+        """The effect term between an inverse model's reading and an action map's output."""
+        if self.effect == "l1":
+            return losses.effect_l1_loss(inv_mean, map_mean, per_dim=self.per_dim)
+        return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std, per_dim=self.per_dim)
+
+    def effect_prior_loss(self, prior_action, inv_mean, inv_std) -> torch.Tensor:
+        """The effect term against a fixed prior action (no sampling for a deterministic inverse model)."""
+        noise = torch.zeros_like(inv_mean) if self.effect == "l1" else None
+        return losses.effect_prior_loss(prior_action, inv_mean, inv_std, noise=noise, per_dim=self.per_dim)
 
 
 LossTerm = Callable[[TransferModel, Batch, LossOptions], torch.Tensor]
@@ -111,28 +123,24 @@ def state_cycle_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor
 
 
 def effect_fh_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
-    """L_eff(F, H) = KL(T^inv_Y(F(x_t), F(x_t+1)) || H(x_t, a_t)) (Eq. 7)."""
-    inv_mean, inv_std = m.inv_Y(m.F(b["x"]), m.F(b["x_next"]))
-    map_mean, map_std = m.H(b["x"], b["a"])
-    return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std, per_dim=o.per_dim)
+    """L_eff(F, H) = KL(T^inv_Y(F(x_t), F(x_t+1)) || H(x_t, a_t)) (Eq. 7; L1 of the means with effect "l1")."""
+    return o.effect_loss(*m.inv_Y(m.F(b["x"]), m.F(b["x_next"])), *m.H(b["x"], b["a"]))
 
 
 def effect_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
-    """L_eff(G, P) = KL(T^inv_X(G(y_t), G(y_t+1)) || P(y_t, u_t)) (Eq. 7)."""
+    """L_eff(G, P) = KL(T^inv_X(G(y_t), G(y_t+1)) || P(y_t, u_t)) (Eq. 7; L1 of the means with effect "l1")."""
     assert m.P is not None, "the symmetric effect term needs the map P"
-    inv_mean, inv_std = m.inv_X(m.G(b["y"]), m.G(b["y_next"]))
-    map_mean, map_std = m.P(b["y"], b["u"])
-    return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std, per_dim=o.per_dim)
+    return o.effect_loss(*m.inv_X(m.G(b["y"]), m.G(b["y_next"])), *m.P(b["y"], b["u"]))
 
 
 def effect_prior_fh_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L1(T^inv_Y(F(x_t), F(x_t+1)), H0(a_t)) with the fixed action prior H0 (public code's phase 1)."""
-    return losses.effect_prior_loss(m.prior_target_action(b["a"]), *m.inv_Y(m.F(b["x"]), m.F(b["x_next"])), per_dim=o.per_dim)
+    return o.effect_prior_loss(m.prior_target_action(b["a"]), *m.inv_Y(m.F(b["x"]), m.F(b["x_next"])))
 
 
 def effect_prior_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L1(T^inv_X(G(y_t), G(y_t+1)), P0(u_t)) with the fixed action prior P0."""
-    return losses.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])), per_dim=o.per_dim)
+    return o.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])))
 
 
 #: term name -> (function, name of its weight in :class:`LossWeights`)

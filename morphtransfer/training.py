@@ -63,9 +63,12 @@ def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, 
 
 def train_inverse_dynamics(
     model: InverseDynamics, data: dict[str, torch.Tensor], cfg: InverseDynamicsConfig, seed: int, name: str, progress: bool = True,
-    log_every: int = 500,
+    log_every: int = 500, deterministic: bool = False,
 ) -> dict:
-    """Fit T^inv with the reparameterised L1 objective (Eq. 8-9), then freeze it."""
+    """Fit T^inv with the reparameterised L1 objective (Eq. 8-9), then freeze it.
+
+    ``deterministic``: L1 on the mean alone (the public code's inverse model; its std is unused).
+    """
     generator = torch.Generator().manual_seed(seed)
     sample = _sampler(data, cfg.batch_size, generator)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
@@ -78,7 +81,7 @@ def train_inverse_dynamics(
     for step in bar:
         b = sample()
         mean, std = model(b["x"], b["x_next"])
-        loss = losses.inverse_dynamics_loss(b["a"], mean, std)
+        loss = losses.inverse_dynamics_loss(b["a"], mean, std, noise=torch.zeros_like(mean) if deterministic else None)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
@@ -146,15 +149,20 @@ def fit_maps(
         raise ValueError(f"unknown adversarial loss {train.adversarial_loss!r}; use 'gan' or 'lsgan'")
     if train.loss_reduction not in ("mean", "sum"):
         raise ValueError(f"unknown loss_reduction {train.loss_reduction!r}; use 'mean' (over dims, the public code) or 'sum'")
+    if train.effect_loss not in ("kl", "l1"):
+        raise ValueError(f"unknown effect_loss {train.effect_loss!r}; use 'kl' (the paper) or 'l1' (the public code)")
     if train.threads:
         torch.set_num_threads(train.threads)
     torch.manual_seed(config.seed)
     report = FitReport()
     sx, ty = domain_tensors(source, target)
 
-    report.inverse_dynamics["source"] = train_inverse_dynamics(model.inv_X, sx, config.inverse_dynamics, config.seed, "source", progress)
+    deterministic = train.effect_loss == "l1"
+    report.inverse_dynamics["source"] = train_inverse_dynamics(
+        model.inv_X, sx, config.inverse_dynamics, config.seed, "source", progress, deterministic=deterministic)
     report.inverse_dynamics["target"] = train_inverse_dynamics(
-        model.inv_Y, {"x": ty["y"], "a": ty["u"], "x_next": ty["y_next"]}, config.inverse_dynamics, config.seed + 1, "target", progress
+        model.inv_Y, {"x": ty["y"], "a": ty["u"], "x_next": ty["y_next"]}, config.inverse_dynamics, config.seed + 1, "target", progress,
+        deterministic=deterministic,
     )
 
     holdout: Batch | None = None
@@ -171,7 +179,7 @@ def fit_maps(
         lr=train.lr_maps, betas=tuple(train.adam_betas),
     )
     opt_disc = torch.optim.Adam(model.discriminator_parameters(), lr=train.lr_discriminators, betas=tuple(train.adam_betas))
-    options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean")
+    options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean", effect=train.effect_loss)
 
     best_state, best_score, best_at = None, math.inf, None
     last_good = copy.deepcopy(model.state_dict())

@@ -94,3 +94,23 @@ def test_per_dim_reduction_divides_each_term_by_its_dims():
     mq, sq = torch.tensor([[1.0, 1.0]]), torch.tensor([[2.0, 0.5]])
     total = losses.effect_cycle_loss(mp, sp, mq, sq).item()
     assert losses.effect_cycle_loss(mp, sp, mq, sq, per_dim=True).item() == pytest.approx(total / 2)
+
+
+def test_effect_l1_loss_is_the_public_codes_distance_between_means():
+    inverse_mean, map_mean = torch.tensor([[0.5, -1.0], [0.0, 0.0]]), torch.tensor([[0.0, 1.0], [1.0, 0.0]])
+    # rows: |0.5| + |-2| = 2.5 and 1.0; batch mean 1.75; per dim / 2
+    assert losses.effect_l1_loss(inverse_mean, map_mean).item() == pytest.approx(1.75)
+    assert losses.effect_l1_loss(inverse_mean, map_mean, per_dim=True).item() == pytest.approx(0.875)
+
+
+def test_loss_options_pick_the_effect_loss():
+    from morphtransfer.methods import LossOptions
+
+    inv_mean, inv_std = torch.tensor([[0.5, 0.0]]), torch.tensor([[0.1, 0.2]])
+    map_mean, map_std = torch.tensor([[0.0, 0.0]]), torch.tensor([[0.3, 0.3]])
+    kl = LossOptions(per_dim=False).effect_loss(inv_mean, inv_std, map_mean, map_std)
+    assert kl.item() == pytest.approx(losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std).item())
+    assert LossOptions(per_dim=False, effect="l1").effect_loss(inv_mean, inv_std, map_mean, map_std).item() == pytest.approx(0.5)
+    # against a prior: the mean alone for a deterministic inverse model (no sampled noise)
+    prior = torch.tensor([[1.0, -1.0]])
+    assert LossOptions(per_dim=False, effect="l1").effect_prior_loss(prior, inv_mean, inv_std).item() == pytest.approx(1.5)
