@@ -72,3 +72,22 @@ def test_help_names_every_method(command, capsys):
         main([command, "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert all(name in text.split() or f"{name}," in text for name in METHODS), text
+
+
+@pytest.mark.parametrize("pair", ["pointmass-linear", "halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
+@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code"])
+def test_presets_load_on_every_pair(pair, preset):
+    from morphtransfer import load_transfer_config
+
+    base, config = load_transfer_config(pair), load_transfer_config(pair, overlays=[preset])
+    assert config != base and config.pair == base.pair  # the preset changes something, never the pair
+    if preset == "public-code":
+        assert config.method == "ecc-prior" and config.train.effect_loss == "l1" and config.action_prior.given
+
+
+def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):
+    out = tmp_path / "run"
+    assert main(["transfer", "pointmass-linear", "--preset", "public-code", "--out", str(out), *SETS]) == 0
+    results = json.loads((out / "results.json").read_text())
+    saved = json.loads((out / "config.json").read_text())
+    assert results["method"] == "ecc-prior" and saved["train"]["effect_loss"] == "l1"

@@ -1,0 +1,8 @@
+# ECC as the public reference code trains it: the hand-made action prior's warm start
+# (method ecc-prior, F and G keep learning afterwards) and deterministic inverse models
+# with an L1 effect loss instead of the paper's Gaussian KL. The best transfers
+# measured here (results/README.md):
+# morphtransfer transfer halfcheetah-3leg --preset public-code
+method: ecc-prior
+train:
+  effect_loss: l1
