@@ -107,11 +107,12 @@ def kept_share(wrapper: CrossDomainTransferWrapper, episodes: int = 5, seed: int
     return (transferred - random_policy) / (oracle - random_policy)
 
 
-@pytest.fixture(scope="module")
-def learned_maps():
-    """All maps learned from unpaired data: ecc-prior (the joint pairing only), F and G fixed after the warm start."""
+@pytest.fixture(scope="module", params=["fixed-state-maps", "public-code"])
+def learned_maps(request):
+    """All maps learned from unpaired data by ecc-prior (the joint pairing only): with the paper's KL and F, G
+    fixed after the warm start, or with the public code's L1 effect loss and F, G learning throughout."""
     torch.set_num_threads(1)
-    config = load_transfer_config("pointmass-linear", overlays=["fixed-state-maps"], overrides=SMALL)
+    config = load_transfer_config("pointmass-linear", overlays=[request.param], overrides=SMALL)
     source = collect(SOURCE_ID, config.data.episodes, seed=0, progress=False)
     target = collect(TARGET_ID, config.data.episodes, seed=99, progress=False)
     wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc-prior", config=config, seed=0)
@@ -126,7 +127,8 @@ def test_learned_maps_recover_the_known_correspondence(learned_maps):
     rng = np.random.default_rng(0)
     x, a = source.obs[rng.choice(len(source), 500)], rng.uniform(-1, 1, size=(500, 2)).astype(np.float32)
     h_error = np.abs(wrapper.translate_action(x, a) - lin.true_target_action(a)).mean(axis=0) / np.abs(lin.scale)
-    print(f"learned G error per source dim (px py vx vy, normalised) {g_error.round(3)}; H error / |S| {h_error.round(3)}")
+    print(f"{wrapper.config.train.effect_loss}, phase-2 state lr x {wrapper.config.train.phase2_state_lr_scale}: "
+          f"learned G error per source dim (px py vx vy, normalised) {g_error.round(3)}; H error / |S| {h_error.round(3)}")
     assert np.all(g_error < 0.2), g_error  # an unrelated map errs ~1.1, a sign flip ~1.6
     assert np.all(h_error < 0.2), h_error  # a random map errs ~0.5
 
@@ -138,7 +140,7 @@ def test_learned_maps_align_and_keep_the_return(learned_maps):
     learned = evaluate_transfer(wrapper, PointMassController(), episodes=5, seed=100, progress=False)["alignment_l2_mean"]
     baseline = evaluate_transfer(random_maps, PointMassController(), episodes=5, seed=100, progress=False)["alignment_l2_mean"]
     kept = kept_share(wrapper)
-    print(f"learned maps: alignment L2 {learned:.4f} (random maps {baseline:.3f}); return kept {kept:.0%}")
+    print(f"{wrapper.config.train.effect_loss}: learned maps: alignment L2 {learned:.4f} (random maps {baseline:.3f}); return kept {kept:.0%}")
     assert learned < 0.05 * baseline, (learned, baseline)
     assert kept > 0.8, kept
 
