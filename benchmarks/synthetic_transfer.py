@@ -55,8 +55,7 @@ def fit_synthetic(method: str, seed: int, overrides: list[str], presets: list[st
 
 def state_map_error(wrapper: CrossDomainTransferWrapper, source, target, lin) -> np.ndarray:
     """Mean |G(y) - G*(y)| per source dimension on 5000 target states, in normalised units."""
-    y = target.obs[:5000]
-    return np.abs((wrapper.translate_observation(y) - lin.true_source_state(y)) / source.normalizer.std).mean(axis=0)
+    return lin.state_map_error(wrapper.translate_observation, target.obs[:5000], source.normalizer.std)
 
 
 def main() -> None:
@@ -77,7 +76,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     x = source.obs[rng.choice(len(source), 500)]
     a = rng.uniform(-1, 1, (500, 2)).astype(np.float32)
-    h_error = np.abs(wrapper.translate_action(x, a) - lin.true_target_action(a)).mean(axis=0) / np.abs(lin.scale)
+    h_error = lin.action_map_error(wrapper.translate_action, x, a)
     source_env = gym.make(SOURCE, **env_kwargs)
     policy = PointMassController(source_env.unwrapped)
     oracle = evaluate_in_env(source_env, policy, episodes=5, seed=100)["return_mean"]

@@ -96,6 +96,11 @@ class LossOptions:
     per_dim: bool = True  # average norms/KLs over dimensions (the public code) instead of summing
     effect: str = "kl"  # "kl" (Eq. 7, Gaussian) | "l1" (the public code: means only, deterministic inverse models)
 
+    @property
+    def deterministic_inverse(self) -> bool:
+        """Inverse models read as their mean alone (trained and used without sampling)."""
+        return self.effect == "l1"
+
     def effect_loss(self, inv_mean, inv_std, map_mean, map_std) -> torch.Tensor:
         """The effect term between an inverse model's reading and an action map's output."""
         if self.effect == "l1":
@@ -104,7 +109,7 @@ class LossOptions:
 
     def effect_prior_loss(self, prior_action, inv_mean, inv_std) -> torch.Tensor:
         """The effect term against a fixed prior action (no sampling for a deterministic inverse model)."""
-        noise = torch.zeros_like(inv_mean) if self.effect == "l1" else None
+        noise = torch.zeros_like(inv_mean) if self.deterministic_inverse else None
         return losses.effect_prior_loss(prior_action, inv_mean, inv_std, noise=noise, per_dim=self.per_dim)
 
 

@@ -157,7 +157,8 @@ def fit_maps(
     report = FitReport()
     sx, ty = domain_tensors(source, target)
 
-    deterministic = train.effect_loss == "l1"
+    options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean", effect=train.effect_loss)
+    deterministic = options.deterministic_inverse
     report.inverse_dynamics["source"] = train_inverse_dynamics(
         model.inv_X, sx, config.inverse_dynamics, config.seed, "source", progress, deterministic=deterministic)
     report.inverse_dynamics["target"] = train_inverse_dynamics(
@@ -179,7 +180,6 @@ def fit_maps(
         lr=train.lr_maps, betas=tuple(train.adam_betas),
     )
     opt_disc = torch.optim.Adam(model.discriminator_parameters(), lr=train.lr_discriminators, betas=tuple(train.adam_betas))
-    options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean", effect=train.effect_loss)
 
     best_state, best_score, best_at = None, math.inf, None
     last_good = copy.deepcopy(model.state_dict())

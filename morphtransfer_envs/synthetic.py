@@ -99,6 +99,14 @@ class LinearlyMappedEnv(gym.Wrapper):
         """H*(a): the target action that does what source action ``a`` does."""
         return self.scale * np.asarray(a)[..., self.perm]
 
+    def state_map_error(self, translate_observation, y: np.ndarray, source_std: np.ndarray) -> np.ndarray:
+        """Mean |G(y) - G*(y)| per source dimension, in units of ``source_std`` (~1.1: unrelated)."""
+        return np.abs((translate_observation(y) - self.true_source_state(y)) / source_std).mean(axis=0)
+
+    def action_map_error(self, translate_action, x: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Mean |H(x, a) - H*(a)| per target action, as a share of |S| (~0.5: unrelated)."""
+        return np.abs(translate_action(x, a) - self.true_target_action(a)).mean(axis=0) / np.abs(self.scale)
+
     def reset(self, **kwargs):
         x, info = self.env.reset(**kwargs)
         return self._obs(x), info

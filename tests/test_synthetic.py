@@ -123,10 +123,10 @@ def test_learned_maps_recover_the_known_correspondence(learned_maps):
     wrapper, source, target = learned_maps
     lin = find_linear_env(wrapper.env)
     y = target.obs[:2000]
-    g_error = np.abs((wrapper.translate_observation(y) - lin.true_source_state(y)) / source.normalizer.std).mean(axis=0)
+    g_error = lin.state_map_error(wrapper.translate_observation, y, source.normalizer.std)
     rng = np.random.default_rng(0)
     x, a = source.obs[rng.choice(len(source), 500)], rng.uniform(-1, 1, size=(500, 2)).astype(np.float32)
-    h_error = np.abs(wrapper.translate_action(x, a) - lin.true_target_action(a)).mean(axis=0) / np.abs(lin.scale)
+    h_error = lin.action_map_error(wrapper.translate_action, x, a)
     print(f"{wrapper.config.train.effect_loss}, phase-2 state lr x {wrapper.config.train.phase2_state_lr_scale}: "
           f"learned G error per source dim (px py vx vy, normalised) {g_error.round(3)}; H error / |S| {h_error.round(3)}")
     assert np.all(g_error < 0.2), g_error  # an unrelated map errs ~1.1, a sign flip ~1.6

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gymnasium as gym
+import numpy as np
 import pytest
 import torch
 
@@ -18,7 +19,7 @@ def test_deterministic_inverse_model_never_trains_its_std(synthetic_data):
     data = source.as_tensors()
     cfg = InverseDynamicsConfig(steps=50, batch_size=64)
     for deterministic in (True, False):
-        model = InverseDynamics(4, -torch.ones(2).numpy(), torch.ones(2).numpy(), [32], 0.01, 1.0)
+        model = InverseDynamics(4, -np.ones(2), np.ones(2), [32], 0.01, 1.0)
         std_rows = model.net[-1].weight[2:].clone()  # the last layer's outputs 2:4 are the std
         train_inverse_dynamics(model, data, cfg, seed=0, name="x", progress=False, deterministic=deterministic)
         assert torch.equal(model.net[-1].weight[2:], std_rows) == deterministic
@@ -28,10 +29,10 @@ def test_deterministic_inverse_model_never_trains_its_std(synthetic_data):
 def test_l1_effect_loss_uses_deterministic_inverse_models(synthetic_data, method):
     source, target = synthetic_data
     wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method=method, config=tiny_config("train.effect_loss=l1"), seed=0)
-    std_rows = {name: inv.net[-1].weight[len(inv.low):].clone() for name, inv in (("X", wrapper.model.inv_X), ("Y", wrapper.model.inv_Y))}
+    inverse_models = (wrapper.model.inv_X, wrapper.model.inv_Y)
+    before = [inv.net[-1].weight[len(inv.low):].clone() for inv in inverse_models]  # the rows that give the std
     wrapper.fit(source, target, progress=False)
-    assert torch.equal(wrapper.model.inv_X.net[-1].weight[2:], std_rows["X"])
-    assert torch.equal(wrapper.model.inv_Y.net[-1].weight[2:], std_rows["Y"])
+    assert all(torch.equal(inv.net[-1].weight[len(inv.low):], rows) for inv, rows in zip(inverse_models, before))
     effects = [h["effect_FH"] for h in wrapper.report.history if "effect_FH" in h]
     assert effects and all(0 <= e < float("inf") for e in effects)
 
