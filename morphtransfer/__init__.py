@@ -5,33 +5,44 @@ unpaired random-action data of two robots with effect cycle-consistency, then le
 any source policy act in the target robot::
 
     import gymnasium as gym
-    import morphtransfer_envs
-    from morphtransfer import CrossDomainTransferWrapper
+    import morphtransfer
 
-    env = CrossDomainTransferWrapper(gym.make("MorphTransfer/HalfCheetah3Leg-v0"),
-                                     "MorphTransfer/HalfCheetah-v0", config="halfcheetah-3leg").fit()
+    maps, report = morphtransfer.fit("MorphTransfer/HalfCheetah-v0", "MorphTransfer/HalfCheetah3Leg-v0",
+                                     config="halfcheetah-3leg")
+    env = morphtransfer.CrossDomainTransferWrapper(gym.make("MorphTransfer/HalfCheetah3Leg-v0"), maps)
     obs, info = env.reset(seed=0)
     action, _ = source_policy.predict(obs)
+
+Each robot can be given as a registered env ID, an env instance, an env factory, a
+``Transitions`` dataset or a Minari dataset (:mod:`morphtransfer.domains`).
 """
 
-from morphtransfer.config import TransferConfig, load_transfer_config
-from morphtransfer.data import Transitions, collect
+from morphtransfer.config import ActionPriorConfig, TransferConfig, load_transfer_config
+from morphtransfer.data import DatasetError, Transitions, collect
 from morphtransfer.evaluation import evaluate_transfer
+from morphtransfer.maps import CheckpointError, FunctionMaps, Maps, TransferMaps, fit
 from morphtransfer.methods import METHODS, get_method
-from morphtransfer.training import TrainingDivergedError
-from morphtransfer.wrapper import CheckpointError, CrossDomainTransferWrapper
+from morphtransfer.training import FitReport, TrainingDivergedError
+from morphtransfer.wrapper import CrossDomainTransferWrapper
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
+    "ActionPriorConfig",
     "CheckpointError",
     "CrossDomainTransferWrapper",
+    "DatasetError",
+    "FitReport",
+    "FunctionMaps",
     "METHODS",
+    "Maps",
     "TrainingDivergedError",
     "TransferConfig",
+    "TransferMaps",
     "Transitions",
     "collect",
     "evaluate_transfer",
+    "fit",
     "get_method",
     "load_transfer_config",
 ]

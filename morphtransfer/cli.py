@@ -5,6 +5,7 @@
     morphtransfer fit      halfcheetah-3leg --data runs/data --out runs/ecc.pt
     morphtransfer evaluate halfcheetah-3leg --model runs/ecc.pt --out runs/eval
     morphtransfer transfer halfcheetah-3leg --preset quick          # all of it
+    morphtransfer transfer --source Pendulum-v1 --target my_robots:make_env --policy pendulum.zip
     morphtransfer train-source MorphTransfer/Swimmer-v0
 
 Config values come from ``configs/<pair>.yaml``; ``--preset NAME`` overlays
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import json
 import sys
 import time
@@ -25,20 +27,32 @@ import gymnasium as gym
 
 import morphtransfer_envs
 from morphtransfer.config import TransferConfig, dataset_seeds, load_source_config, load_transfer_config, to_dict
+from morphtransfer.methods import METHODS
+
+DOMAIN_HELP = ("{role} robot instead of the pair's: a registered env ID, 'package.module:factory', a .npz "
+               "dataset or a Minari dataset (folder or local ID)")
 
 
-def _config(args: argparse.Namespace) -> TransferConfig:
-    pair = morphtransfer_envs.get_pair(args.pair)
+def _pair(args: argparse.Namespace) -> morphtransfer_envs.Pair:
+    """The registered pair, with ``--source``/``--target`` in place of its envs; or a pair of those two alone."""
+    source, target = getattr(args, "source", None), getattr(args, "target", None)
+    if args.pair:
+        pair = morphtransfer_envs.get_pair(args.pair)
+        return dataclasses.replace(pair, source_id=source or pair.source_id, target_id=target or pair.target_id)
+    if not (source and target):
+        raise ValueError("give a pair name, or both --source and --target")
+    return morphtransfer_envs.Pair("custom", source, target, description="given on the command line")
+
+
+def _config(args: argparse.Namespace, pair: morphtransfer_envs.Pair) -> TransferConfig:
     overrides = list(args.set or [])
     if getattr(args, "method", None):
         overrides.append(f"method={args.method}")
     if getattr(args, "seed", None) is not None:
         overrides.append(f"seed={args.seed}")
-    return load_transfer_config(args.config or pair.config, overlays=args.preset or [], overrides=overrides)
-
-
-def _data_paths(folder: Path) -> tuple[Path, Path]:
-    return folder / "source.npz", folder / "target.npz"
+    if not args.config and not pair.config:
+        overrides.insert(0, f"pair={pair.name}")  # a pair with no YAML of its own runs on the defaults
+    return load_transfer_config(args.config or pair.config or None, overlays=args.preset or [], overrides=overrides)
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
@@ -70,47 +84,76 @@ def cmd_pairs(args: argparse.Namespace) -> int:
     return 0
 
 
-def _collect(pair: morphtransfer_envs.Pair, config: TransferConfig, folder: Path, progress: bool = True):
-    from morphtransfer.data import Transitions, collect
+def _minari_id(pair: morphtransfer_envs.Pair, role: str) -> str:
+    return f"morphtransfer/{pair.name}-{role}-v0"
+
+
+def _stored(folder: Path, pair: morphtransfer_envs.Pair, role: str):
+    """The dataset of ``role`` in ``folder`` (``<role>.npz`` or a Minari dataset), or ``None``."""
+    from morphtransfer.data import Transitions
+    from morphtransfer.minari_data import dataset_path, from_minari
+
+    npz = folder / f"{role}.npz"
+    if npz.exists():
+        return Transitions.load(npz), npz
+    if (folder / "morphtransfer").is_dir():
+        path = dataset_path(_minari_id(pair, role), folder)
+        if path.exists():
+            return from_minari(path), path
+    return None, None
+
+
+def _collect(pair: morphtransfer_envs.Pair, config: TransferConfig, folder: Path, fmt: str = "npz", progress: bool = True):
+    """Both domains' datasets in ``folder``: reused when there, collected and written otherwise."""
+    from morphtransfer.domains import as_domain
+    from morphtransfer.minari_data import to_minari
 
     d = config.data
-    paths = _data_paths(folder)
     out = []
-    seeds = dataset_seeds(config)
-    for env_id, path, seed in ((pair.source_id, paths[0], seeds[0]), (pair.target_id, paths[1], seeds[1])):
-        if path.exists():
-            data = Transitions.load(path)
-            if data.meta.get("env_id") != env_id or data.meta.get("episodes") != d.episodes or data.meta.get("seed") != seed:
-                raise SystemExit(f"{path} holds other data ({data.meta.get('env_id')}, {data.meta.get('episodes')} episodes); "
-                                 "remove it or choose another folder")
+    for role, spec, seed in (("source", pair.source_id, dataset_seeds(config)[0]), ("target", pair.target_id, dataset_seeds(config)[1])):
+        domain = as_domain(spec, role)
+        if domain.data is not None:  # given as a dataset: nothing to collect
+            out.append(domain.data)
+            continue
+        data, path = _stored(folder, pair, role)
+        if data is not None:
+            if (data.meta.get("env_id") or data.meta.get("env")) != domain.name or data.meta.get("episodes") != d.episodes or data.meta.get("seed") != seed:
+                raise ValueError(f"{path} holds other data ({data.source_name}, {data.meta.get('episodes')} episodes, "
+                                 f"seed {data.meta.get('seed')}); remove it or choose another folder")
             print(f"reusing {path} ({len(data)} transitions)")
         else:
-            data = collect(env_id, d.episodes, seed=seed, workers=d.workers, max_episode_steps=d.max_episode_steps,
-                           std_floor=d.std_floor, progress=progress)
-            data.save(path)
+            data = domain.transitions(d.episodes, seed, workers=d.workers, max_episode_steps=d.max_episode_steps,
+                                      std_floor=d.std_floor, progress=progress)
+            if fmt == "minari":
+                to_minari(data, _minari_id(pair, role), root=folder, env=spec if spec in gym.registry else None)
+                path = folder / _minari_id(pair, role)
+            else:
+                path = data.save(folder / f"{role}.npz")
             print(f"wrote {path} ({len(data)} transitions, {data.n_episodes} episodes)")
         out.append(data)
     return out
 
 
 def cmd_collect(args: argparse.Namespace) -> int:
-    _collect(morphtransfer_envs.get_pair(args.pair), _config(args), Path(args.out))
+    pair = _pair(args)
+    _collect(pair, _config(args, pair), Path(args.out), args.format)
     return 0
 
 
-def _fit(pair, config: TransferConfig, source, target, out: Path, policy=None):
-    from morphtransfer.wrapper import CrossDomainTransferWrapper
+def _fit(pair: morphtransfer_envs.Pair, config: TransferConfig, source, target, out: Path, policy=None):
+    from morphtransfer.domains import as_domain, with_env
+    from morphtransfer.maps import fit
 
-    wrapper = CrossDomainTransferWrapper(gym.make(pair.target_id), gym.make(pair.source_id), method=config.method, config=config, seed=config.seed)
+    target_domain = with_env(as_domain(target, "target"), as_domain(pair.target_id, "target").env)
     start = time.time()
-    wrapper.fit(source, target, policy=policy)
+    maps, report = fit(source, target_domain, config=config, policy=policy)
     seconds = time.time() - start
-    wrapper.save(out)
-    print(f"wrote {out} (fit in {seconds:.0f} s; selection: {wrapper.report.selection})")
-    return wrapper, seconds
+    maps.save(out)
+    print(f"wrote {out} (fit in {seconds:.0f} s; selection: {report.selection})")
+    return maps, report, seconds
 
 
-def _policy(pair, args: argparse.Namespace):
+def _policy(pair: morphtransfer_envs.Pair, args: argparse.Namespace):
     from morphtransfer import zoo
 
     if getattr(args, "policy", None):
@@ -119,11 +162,13 @@ def _policy(pair, args: argparse.Namespace):
 
 
 def cmd_fit(args: argparse.Namespace) -> int:
-    from morphtransfer.data import Transitions
-
-    pair, config = morphtransfer_envs.get_pair(args.pair), _config(args)
+    pair = _pair(args)
+    config = _config(args, pair)
     if args.data:
-        source, target = (Transitions.load(p) for p in _data_paths(Path(args.data)))
+        folder = Path(args.data)
+        source, target = (_stored(folder, pair, role)[0] for role in ("source", "target"))
+        if source is None or target is None:
+            raise FileNotFoundError(f"{folder} has no source and target datasets (.npz or Minari); write them with 'collect'")
     else:
         source, target = _collect(pair, config, Path(args.out).parent / "data")
     policy = _policy(pair, args) if config.selection.criterion == "target-return" else None
@@ -131,7 +176,8 @@ def cmd_fit(args: argparse.Namespace) -> int:
     return 0
 
 
-def _evaluate(pair, wrapper, policy, config: TransferConfig, out_dir: Path, baselines: bool = True) -> dict[str, Any]:
+def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferConfig, out_dir: Path, baselines: bool = True) -> dict[str, Any]:
+    from morphtransfer.domains import as_domain
     from morphtransfer.evaluation import evaluate_in_env, evaluate_transfer
 
     e = config.eval
@@ -140,41 +186,51 @@ def _evaluate(pair, wrapper, policy, config: TransferConfig, out_dir: Path, base
     summary: dict[str, Any] = {"pair": pair.name, "method": config.method, "seed": config.seed, "transfer": result,
                                "selection": wrapper.selection}
     if baselines:
-        summary["oracle_in_source"] = evaluate_in_env(gym.make(pair.source_id), policy, e.episodes, e.seed)
-        summary["random_policy_in_target"] = evaluate_in_env(gym.make(pair.target_id), None, e.episodes, e.seed)
+        summary["oracle_in_source"] = evaluate_in_env(as_domain(pair.source_id, "source").make_env("source"), policy, e.episodes, e.seed)
+        summary["random_policy_in_target"] = evaluate_in_env(as_domain(pair.target_id, "target").make_env("target"), None, e.episodes, e.seed)
     _write_json(out_dir / "results.json", summary)
     _write_alignment_csv(out_dir / "alignment.csv", result)
     print(f"{pair.name} [{config.method}] transferred return {result['return_mean']:.1f} +- {result['return_std']:.1f}; "
           f"alignment error (L2) {result['alignment_l2_mean']:.3f}")
     if baselines:
-        print(f"  oracle (source policy in source) {summary['oracle_in_source']['return_mean']:.1f}; "
-              f"random policy in target {summary['random_policy_in_target']['return_mean']:.1f}")
+        oracle, random = summary["oracle_in_source"]["return_mean"], summary["random_policy_in_target"]["return_mean"]
+        share = (result["return_mean"] - random) / (oracle - random) if oracle != random else float("nan")
+        summary["share_of_random_to_oracle_gap"] = share
+        print(f"  oracle (source policy in source) {oracle:.1f}; random policy in target {random:.1f}; "
+              f"transfer closes {share:.0%} of the random-to-oracle gap")
     return summary
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from morphtransfer.domains import as_domain
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
-    pair = morphtransfer_envs.get_pair(args.pair)
-    wrapper = CrossDomainTransferWrapper.load(args.model, gym.make(pair.target_id))
+    pair = _pair(args)
+    wrapper = CrossDomainTransferWrapper.load(args.model, as_domain(pair.target_id, "target").make_env("target"))
     config = wrapper.config
     if args.episodes:
-        config.eval.episodes = args.episodes
+        config = dataclasses.replace(config, eval=dataclasses.replace(config.eval, episodes=args.episodes))
     _evaluate(pair, wrapper, _policy(pair, args), config, Path(args.out), baselines=not args.no_baselines)
     return 0
 
 
 def cmd_transfer(args: argparse.Namespace) -> int:
-    pair, config = morphtransfer_envs.get_pair(args.pair), _config(args)
+    from morphtransfer.domains import as_domain
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    pair = _pair(args)
+    config = _config(args, pair)
     presets = "".join(f"-{Path(p).stem}" for p in args.preset or [])  # quick runs never share a folder with full ones
     out = Path(args.out or f"runs/{pair.name}-{config.method}-seed{config.seed}{presets}")
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(to_dict(config), indent=2))
     policy = _policy(pair, args)
     source, target = _collect(pair, config, out / "data")
-    wrapper, fit_seconds = _fit(pair, config, source, target, out / "model.pt", policy if config.selection.criterion == "target-return" else None)
+    maps, report, fit_seconds = _fit(pair, config, source, target, out / "model.pt",
+                                     policy if config.selection.criterion == "target-return" else None)
+    wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), maps)
     summary = _evaluate(pair, wrapper, policy, config, out)
-    summary.update({"fit_seconds": round(fit_seconds, 1), "throughput": wrapper.report.throughput})
+    summary.update({"fit_seconds": round(fit_seconds, 1), "throughput": report.throughput})
     _write_json(out / "results.json", summary)
     return 0
 
@@ -196,7 +252,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     def pair_command(name: str, help_text: str) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text)
-        p.add_argument("pair", help="pair name (see 'morphtransfer pairs')")
+        p.add_argument("pair", nargs="?", help="pair name (see 'morphtransfer pairs'); leave out to give --source and --target")
+        p.add_argument("--source", metavar="DOMAIN", help=DOMAIN_HELP.format(role="source"))
+        p.add_argument("--target", metavar="DOMAIN", help=DOMAIN_HELP.format(role="target"))
         p.add_argument("--config", help="a config YAML instead of configs/<pair>.yaml")
         p.add_argument("--preset", action="append", help="overlay configs/presets/NAME.yaml (e.g. quick)")
         p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one config value, e.g. train.phase1_steps=500")
@@ -206,19 +264,23 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("pairs", help="list the registered pairs and their dims").set_defaults(func=cmd_pairs)
 
     p = pair_command("collect", "collect the unpaired random-action datasets of a pair")
-    p.add_argument("--out", required=True, help="folder for source.npz and target.npz")
+    p.add_argument("--out", required=True, help="folder for source.npz and target.npz (or the Minari datasets)")
+    p.add_argument("--format", choices=["npz", "minari"], default="npz",
+                   help="npz (default) or minari: Minari datasets morphtransfer/<pair>-{source,target}-v0 under --out")
     p.set_defaults(func=cmd_collect)
 
     p = pair_command("fit", "learn the maps of a pair and save them")
-    p.add_argument("--method", help="ecc | ecc-nosym | ecc-prior, see morphtransfer.methods (default: the config's)")
-    p.add_argument("--data", help="folder written by 'collect' (default: collect next to --out)")
+    p.add_argument("--method", choices=sorted(METHODS), help="see morphtransfer.methods (default: the config's)")
+    p.add_argument("--data", help="folder written by 'collect', .npz or Minari (default: collect next to --out)")
     p.add_argument("--out", required=True, help="checkpoint file to write (e.g. runs/ecc.pt)")
     p.add_argument("--policy", help="source policy zip (only for selection.criterion=target-return)")
     p.add_argument("--algo", default="td3", help="SB3 algorithm of --policy")
     p.set_defaults(func=cmd_fit)
 
     p = sub.add_parser("evaluate", help="return and alignment error of a transferred policy")
-    p.add_argument("pair")
+    p.add_argument("pair", nargs="?", help="pair name; leave out to give --source and --target")
+    p.add_argument("--source", metavar="DOMAIN", help="source env (ID or module:factory) for the oracle rollouts")
+    p.add_argument("--target", metavar="DOMAIN", help="target env (ID or module:factory)")
     p.add_argument("--model", required=True, help="checkpoint written by 'fit'")
     p.add_argument("--policy", help="source policy zip (default: the shipped policy of the source env)")
     p.add_argument("--algo", default="td3")
@@ -228,7 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_evaluate)
 
     p = pair_command("transfer", "collect, fit and evaluate a pair in one go")
-    p.add_argument("--method", help="ecc | ecc-nosym | ecc-prior, see morphtransfer.methods (default: the config's)")
+    p.add_argument("--method", choices=sorted(METHODS), help="see morphtransfer.methods (default: the config's)")
     p.add_argument("--policy", help="source policy zip (default: the shipped policy)")
     p.add_argument("--algo", default="td3")
     p.add_argument("--out", help="run folder (default: runs/<pair>-<method>-seed<seed>[-<preset>])")
@@ -251,7 +313,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (KeyError, ValueError, FileNotFoundError, TypeError, gym.error.Error, TrainingDivergedError) as exc:
+    except (KeyError, ValueError, FileNotFoundError, TypeError, ImportError, gym.error.Error, TrainingDivergedError) as exc:
         message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
         print(f"morphtransfer {args.command}: error: {message}", file=sys.stderr)
         return 2

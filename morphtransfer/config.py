@@ -19,6 +19,12 @@ CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
 T = TypeVar("T")
 
+#: The values of the fields that take one of a fixed set (checked when a config is built).
+ADVERSARIAL_LOSSES = ("lsgan", "gan")
+LOSS_REDUCTIONS = ("mean", "sum")
+EFFECT_LOSSES = ("kl", "l1")
+SELECTION_CRITERIA = ("unpaired", "target-return", "last")
+
 
 def from_dict(cls: type[T], data: dict[str, Any], where: str = "") -> T:
     """Build dataclass ``cls`` from ``data``, recursing into nested dataclasses."""
@@ -80,6 +86,22 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a YAML mapping at the top level")
     return data
+
+
+def _check_choice(where: str, value: str, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ValueError(f"{where}: {value!r} is not one of {', '.join(repr(c) for c in choices)}")
+
+
+def _check_range(where: str, value: float, low: float | None = None, high: float | None = None,
+                 low_open: bool = False, high_open: bool = False) -> None:
+    """``low <= value <= high`` (``<`` where open), else a ``ValueError`` naming the field."""
+    too_low = low is not None and (value <= low if low_open else value < low)
+    too_high = high is not None and (value >= high if high_open else value > high)
+    if too_low or too_high:
+        lo = "" if low is None else f"{low} {'<' if low_open else '<='} "
+        hi = "" if high is None else f" {'<' if high_open else '<='} {high}"
+        raise ValueError(f"{where} must satisfy {lo}value{hi}, got {value!r}")
 
 
 # --------------------------------------------------------------------------- sources
@@ -162,6 +184,14 @@ class DataConfig:
     holdout_fraction: float = 0.05
     std_floor: float = 1e-3
 
+    def __post_init__(self) -> None:
+        _check_range("data.episodes", self.episodes, 1)
+        if self.max_episode_steps is not None:
+            _check_range("data.max_episode_steps", self.max_episode_steps, 1)
+        _check_range("data.workers", self.workers, 1)
+        _check_range("data.holdout_fraction", self.holdout_fraction, 0, 1, high_open=True)
+        _check_range("data.std_floor", self.std_floor, 0, low_open=True)
+
 
 @dataclass
 class NetConfig:
@@ -174,6 +204,14 @@ class NetConfig:
     min_std: float = 0.01
     max_std: float = 1.0
 
+    def __post_init__(self) -> None:
+        for name in ("map_hidden", "action_map_hidden", "discriminator_hidden", "inverse_hidden"):
+            for width in getattr(self, name):
+                _check_range(f"nets.{name}", width, 1)
+        _check_range("nets.min_std", self.min_std, 0, low_open=True)
+        if self.max_std <= self.min_std:
+            raise ValueError(f"nets.max_std ({self.max_std}) must be above nets.min_std ({self.min_std})")
+
 
 @dataclass
 class InverseDynamicsConfig:
@@ -185,6 +223,13 @@ class InverseDynamicsConfig:
     #: fractions of ``steps`` at which the learning rate is halved (reference: epochs 3, 7 of 10)
     lr_halve_at: list[float] = field(default_factory=lambda: [0.3, 0.7])
 
+    def __post_init__(self) -> None:
+        _check_range("inverse_dynamics.steps", self.steps, 1)
+        _check_range("inverse_dynamics.batch_size", self.batch_size, 1)
+        _check_range("inverse_dynamics.lr", self.lr, 0, low_open=True)
+        for f in self.lr_halve_at:
+            _check_range("inverse_dynamics.lr_halve_at", f, 0, 1)
+
 
 @dataclass
 class LossWeights:
@@ -193,6 +238,10 @@ class LossWeights:
     adversarial: float = 10.0
     state_cycle: float = 50.0
     effect: float = 50.0
+
+    def __post_init__(self) -> None:
+        for name in ("adversarial", "state_cycle", "effect"):
+            _check_range(f"train.weights.{name}", getattr(self, name), 0)
 
 
 @dataclass
@@ -240,6 +289,25 @@ class TrainConfig:
     effect_loss: str = "kl"
     threads: int = 0  # torch threads; 0 keeps torch's default
 
+    def __post_init__(self) -> None:
+        _check_range("train.iterations", self.iterations, 1)
+        _check_range("train.phase1_steps", self.phase1_steps, 0)
+        _check_range("train.phase2_steps", self.phase2_steps, 0)
+        _check_range("train.batch_size", self.batch_size, 1)
+        _check_range("train.lr_maps", self.lr_maps, 0, low_open=True)
+        _check_range("train.lr_discriminators", self.lr_discriminators, 0, low_open=True)
+        if len(self.adam_betas) != 2:
+            raise ValueError(f"train.adam_betas must be two numbers, got {self.adam_betas!r}")
+        for beta in self.adam_betas:
+            _check_range("train.adam_betas", beta, 0, 1, high_open=True)
+        _check_choice("train.adversarial_loss", self.adversarial_loss, ADVERSARIAL_LOSSES)
+        _check_choice("train.loss_reduction", self.loss_reduction, LOSS_REDUCTIONS)
+        _check_choice("train.effect_loss", self.effect_loss, EFFECT_LOSSES)
+        _check_range("train.log_every", self.log_every, 1)
+        _check_range("train.select_every", self.select_every, 1)
+        _check_range("train.phase2_state_lr_scale", self.phase2_state_lr_scale, 0)
+        _check_range("train.threads", self.threads, 0)
+
 
 @dataclass
 class SelectionConfig:
@@ -254,6 +322,10 @@ class SelectionConfig:
     criterion: str = "unpaired"
     target_return_episodes: int = 3
 
+    def __post_init__(self) -> None:
+        _check_choice("selection.criterion", self.criterion, SELECTION_CRITERIA)
+        _check_range("selection.target_return_episodes", self.target_return_episodes, 1)
+
 
 @dataclass
 class EvalConfig:
@@ -262,6 +334,9 @@ class EvalConfig:
     episodes: int = 10
     seed: int = 1000
     deterministic: bool = True
+
+    def __post_init__(self) -> None:
+        _check_range("eval.episodes", self.episodes, 1)
 
 
 @dataclass
@@ -278,6 +353,13 @@ class ActionPriorConfig:
 
     source_to_target: list[int] = field(default_factory=list)
     target_to_source: list[int] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        for name in ("source_to_target", "target_to_source"):
+            for i in getattr(self, name):
+                _check_range(f"action_prior.{name}", i, 0)
+        if bool(self.source_to_target) != bool(self.target_to_source):
+            raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")
 
     @property
     def given(self) -> bool:
@@ -298,6 +380,11 @@ class TransferConfig:
     selection: SelectionConfig = field(default_factory=SelectionConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     action_prior: ActionPriorConfig = field(default_factory=ActionPriorConfig)
+
+    def __post_init__(self) -> None:
+        from morphtransfer.methods import METHODS  # methods builds on this module
+
+        _check_choice("method", self.method, tuple(METHODS))
 
 
 _NESTED.update(
@@ -351,16 +438,22 @@ def transfer_config_path(name: str) -> Path:
 
 
 def load_transfer_config(
-    pair_or_path: str, overlays: list[str | Path] | None = None, overrides: list[str] | None = None
+    pair_or_path: str | Path | None, overlays: list[str | Path] | None = None, overrides: list[str] | None = None
 ) -> TransferConfig:
-    """Load ``configs/<pair>.yaml`` (or a YAML path), then overlay files, then ``key=value``s."""
-    path = Path(pair_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = transfer_config_path(pair_or_path)
-        if not path.exists():
-            known = sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
-            raise FileNotFoundError(f"no transfer config for {pair_or_path!r} ({path}); known: {known}")
-    data = load_yaml(path)
+    """Load ``configs/<pair>.yaml`` (or a YAML path; ``None``: the defaults), then overlay files, then ``key=value``s.
+
+    A pair's YAML holds only what differs from the defaults of :class:`TransferConfig`.
+    """
+    if pair_or_path is None:
+        path, data = Path("defaults"), {}
+    else:
+        path = Path(pair_or_path)
+        if path.suffix not in (".yaml", ".yml"):
+            path = transfer_config_path(str(pair_or_path))
+            if not path.exists():
+                known = sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
+                raise FileNotFoundError(f"no transfer config for {str(pair_or_path)!r} ({path}); known: {known}")
+        data = load_yaml(path)
     for overlay in overlays or []:
         overlay_path = Path(overlay)
         if not overlay_path.suffix:

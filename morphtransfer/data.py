@@ -10,26 +10,38 @@ On-disk format (version 1): one compressed NumPy ``.npz`` file with arrays
 ``terminated``   bool ``[N]``               x_{t+1} is terminal
 ``obs_mean``     float32 ``[obs_dim]``      normalisation statistics of ``obs``
 ``obs_std``      float32 ``[obs_dim]``      (std below the floor replaced by 1)
-``meta``         0-d str                    JSON: format version, env id, spaces,
-                                            seed, episodes, library versions
+``meta``         0-d str                    JSON: format version, env id (or a
+                                            description of the env), both spaces
+                                            (shape, low, high, dtype), seed, episodes,
+                                            library versions
 ===============  =========================  ==========================================
+
+:func:`collect` takes an env in any of the forms Gymnasium users have: a registered
+ID, an env instance (stepped in this process), or a factory (a callable returning a
+new env, as SB3's ``SubprocVecEnv`` takes), which worker processes call.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import os
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable, Union
 
+import cloudpickle
 import gymnasium as gym
 import numpy as np
 import torch
 from tqdm.auto import tqdm
 
 FORMAT_VERSION = 1
+
+#: An env in one of the forms :func:`collect` accepts.
+EnvLike = Union[str, gym.Env, Callable[[], gym.Env]]
 
 
 class DatasetError(ValueError):
@@ -145,14 +157,41 @@ class Transitions:
             meta, Normalizer(arrays["obs_mean"], arrays["obs_std"]),
         )
 
-    def check_env(self, env: gym.Env, role: str = "env") -> None:
-        """Raise :class:`DatasetError` unless the data's dims fit ``env``'s spaces."""
-        obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    @property
+    def source_name(self) -> str:
+        """Where the data came from (env ID, env description or dataset), for messages."""
+        return str(self.meta.get("env_id") or self.meta.get("env") or self.meta.get("minari_dataset") or "?")
+
+    @property
+    def observation_space(self) -> gym.spaces.Box:
+        """The observation box recorded with the data (unbounded where none was)."""
+        saved = self.meta.get("observation_space", {})
+        if "low" in saved and "high" in saved:
+            return box_from_dict(saved)
+        return gym.spaces.Box(-np.inf, np.inf, shape=(self.obs_dim,), dtype=np.float32)
+
+    @property
+    def action_space(self) -> gym.spaces.Box:
+        """The action box recorded with the data; the data's own range, with a warning, where none was."""
+        saved = self.meta.get("action_space", {})
+        if "low" in saved and "high" in saved:
+            return box_from_dict(saved)
+        warnings.warn(f"dataset from {self.source_name} records no action bounds; using the range of its actions",
+                      stacklevel=2)
+        return gym.spaces.Box(self.actions.min(axis=0), self.actions.max(axis=0), dtype=np.float32)
+
+    def check_spaces(self, observation_space: gym.Space, action_space: gym.Space, role: str = "env") -> None:
+        """Raise :class:`DatasetError` unless the data's dims fit these spaces."""
+        obs_dim, act_dim = observation_space.shape[0], action_space.shape[0]
         if (self.obs_dim, self.act_dim) != (obs_dim, act_dim):
             raise DatasetError(
                 f"{role} data has obs/action dims {self.obs_dim}/{self.act_dim} "
-                f"(env {self.meta.get('env_id', '?')}), but the {role} env has {obs_dim}/{act_dim}"
+                f"(from {self.source_name}), but the {role} env has {obs_dim}/{act_dim}"
             )
+
+    def check_env(self, env: gym.Env, role: str = "env") -> None:
+        """Raise :class:`DatasetError` unless the data's dims fit ``env``'s spaces."""
+        self.check_spaces(env.observation_space, env.action_space, role)
 
     def as_tensors(self, device: str | torch.device = "cpu") -> dict[str, torch.Tensor]:
         """Normalised float32 tensors ``x``, ``a``, ``x_next`` for the training loop."""
@@ -162,30 +201,116 @@ class Transitions:
         return {"x": as_t((self.obs - mean) / std), "a": as_t(self.actions), "x_next": as_t((self.next_obs - mean) / std)}
 
 
-def _collect_episodes(env_id: str, env_kwargs: dict[str, Any], seeds: list[int], max_steps: int | None) -> list[dict[str, np.ndarray]]:
-    """Worker: roll out uniformly random actions for each seed (one episode per seed)."""
-    import morphtransfer_envs  # noqa: F401  (registers the IDs inside worker processes)
+def box_dict(space: gym.spaces.Box) -> dict[str, Any]:
+    """JSON-able form of a Box (infinite bounds are written as JSON's Infinity)."""
+    return {"shape": list(space.shape), "low": space.low.tolist(), "high": space.high.tolist(), "dtype": str(space.dtype)}
 
-    env = gym.make(env_id, **env_kwargs)
+
+def box_from_dict(d: dict[str, Any]) -> gym.spaces.Box:
+    dtype = np.dtype(d.get("dtype", "float32"))
+    return gym.spaces.Box(np.array(d["low"], dtype=dtype), np.array(d["high"], dtype=dtype), dtype=dtype)
+
+
+def check_box_spaces(observation_space: gym.Space, action_space: gym.Space, what: str) -> tuple[gym.spaces.Box, gym.spaces.Box]:
+    """Both spaces as 1-D Boxes, or a ``TypeError`` that says what to wrap the env in."""
+    if not isinstance(observation_space, gym.spaces.Box) or len(observation_space.shape) != 1:
+        hint = ("wrap the env in gymnasium.wrappers.FlattenObservation" if isinstance(observation_space, (gym.spaces.Dict, gym.spaces.Tuple))
+                else "an image observation needs a feature extractor first; morphtransfer maps 1-D state vectors"
+                if isinstance(observation_space, gym.spaces.Box) else "a 1-D Box observation space is needed")
+        raise TypeError(f"{what}: observation space {observation_space} is not a 1-D Box; {hint}")
+    if not isinstance(action_space, gym.spaces.Box) or len(action_space.shape) != 1:
+        raise TypeError(f"{what}: action space {action_space} is not a 1-D Box; morphtransfer maps continuous actions "
+                        "(a Box action space is needed)")
+    if not (np.all(np.isfinite(action_space.low)) and np.all(np.isfinite(action_space.high))):
+        raise TypeError(f"{what}: action space {action_space} is unbounded; the action maps need finite bounds")
+    return observation_space, action_space
+
+
+def describe_env(env: EnvLike) -> str:
+    """A short name of an env given in any form, for metadata and messages."""
+    if isinstance(env, str):
+        return env
+    if isinstance(env, gym.Env):
+        inner = env.unwrapped.spec.id if env.unwrapped.spec is not None else type(env.unwrapped).__name__
+        return f"{type(env).__name__} instance (around {inner})"
+    return f"env factory {getattr(env, '__qualname__', None) or type(env).__name__}"
+
+
+def _make_registered(env_id: str, env_kwargs: dict[str, Any]) -> gym.Env:
+    import morphtransfer_envs  # noqa: F401  (registers the IDs, also inside worker processes)
+
+    return gym.make(env_id, **env_kwargs)
+
+
+def _env_maker(env: EnvLike, env_kwargs: dict[str, Any]) -> Callable[[], gym.Env] | None:
+    """A callable making a new env (``None`` for an instance, which is never re-made)."""
+    if isinstance(env, str):
+        if env not in gym.registry:
+            import morphtransfer_envs  # noqa: F401
+
+            if env not in gym.registry:
+                raise gym.error.UnregisteredEnv(f"unknown env id {env!r}")
+        return functools.partial(_make_registered, env, env_kwargs)
+    if env_kwargs:
+        raise ValueError("env_kwargs apply to a registered env ID only; pass them to your env or factory instead")
+    if isinstance(env, gym.Env):
+        return None
+    if callable(env):
+        return env
+    raise TypeError(f"expected an env ID, a gymnasium.Env or a callable returning one, got {type(env).__name__}")
+
+
+def _made(maker: Callable[[], gym.Env], expected: tuple[gym.Space, gym.Space] | None, what: str) -> gym.Env:
+    """``maker()``, checked to be an env with the ``expected`` spaces."""
+    env = maker()
+    if not isinstance(env, gym.Env):
+        raise TypeError(f"{what} returned {type(env).__name__}, not a gymnasium.Env")
+    if expected is not None and (env.observation_space != expected[0] or env.action_space != expected[1]):
+        raise DatasetError(f"{what} returned envs with different spaces on different calls: first observation "
+                           f"{expected[0]}, action {expected[1]}; later observation {env.observation_space}, action "
+                           f"{env.action_space}. Every env of one domain must have the same spaces")
+    return env
+
+
+def _rollouts(env: gym.Env, seeds: list[int], first_seed: int, max_steps: int | None, what: str) -> list[dict[str, np.ndarray]]:
+    """Uniformly random actions for each seed (one episode per seed: reset and action sampling)."""
     episodes = []
     for seed in seeds:
         obs, _ = env.reset(seed=seed)
         env.action_space.seed(seed)
         rows: dict[str, list] = {"obs": [], "actions": [], "next_obs": [], "terminated": []}
         steps = 0
+        _check_finite(obs, what, seed - first_seed, steps)
         while True:
             action = env.action_space.sample()
             next_obs, _, terminated, truncated, _ = env.step(action)
+            steps += 1
+            _check_finite(next_obs, what, seed - first_seed, steps)
             rows["obs"].append(obs)
             rows["actions"].append(action)
             rows["next_obs"].append(next_obs)
             rows["terminated"].append(terminated)
-            obs, steps = next_obs, steps + 1
+            obs = next_obs
             if terminated or truncated or (max_steps is not None and steps >= max_steps):
                 break
         episodes.append({k: np.asarray(v) for k, v in rows.items()})
-    env.close()
     return episodes
+
+
+def _check_finite(obs: Any, what: str, episode: int, step: int) -> None:
+    if not np.all(np.isfinite(obs)):
+        raise DatasetError(f"{what}: NaN or infinite observation in episode {episode}, step {step} "
+                           f"({'reset' if step == 0 else 'after that many actions'}): {np.asarray(obs).tolist()}")
+
+
+def _worker(maker_bytes: bytes, expected: tuple[gym.Space, gym.Space], seeds: list[int], first_seed: int,
+            max_steps: int | None, what: str) -> list[dict[str, np.ndarray]]:
+    """Worker process: make an env with the maker and roll out ``seeds``."""
+    env = _made(cloudpickle.loads(maker_bytes), expected, what)
+    try:
+        return _rollouts(env, seeds, first_seed, max_steps, what)
+    finally:
+        env.close()
 
 
 def library_versions() -> dict[str, str]:
@@ -195,7 +320,7 @@ def library_versions() -> dict[str, str]:
 
 
 def collect(
-    env_id: str,
+    env: EnvLike,
     episodes: int,
     seed: int = 0,
     workers: int = 1,
@@ -204,53 +329,77 @@ def collect(
     env_kwargs: dict[str, Any] | None = None,
     progress: bool = True,
 ) -> Transitions:
-    """Collect ``episodes`` uniformly-random-action episodes of ``env_id``.
+    """Collect ``episodes`` uniformly-random-action episodes of ``env``.
 
-    Episode ``i`` is seeded ``seed + i`` (reset and action sampling), so the dataset
-    depends only on ``(env_id, episodes, seed)``, never on ``workers``.
+    Args:
+        env: a registered Gymnasium ID, an env instance (stepped in this process, never
+            re-made from its spec) or a factory returning a new env (called once per
+            worker process; it must give envs with the same spaces every call).
+        episodes: number of episodes.
+        seed: episode ``i`` is seeded ``seed + i`` (reset and action sampling), so the
+            dataset depends only on ``(env, episodes, seed)``, never on ``workers``.
+        workers: worker processes. An instance cannot be sent to them: with
+            ``workers > 1`` it is collected in this process, with a warning that asks
+            for a factory or an ID.
+        max_episode_steps: cap on an episode's length (``None``: the env's own).
+        std_floor: per-dimension std below this is left unscaled by the normaliser.
+        env_kwargs: keyword arguments of ``gym.make`` (registered IDs only).
+        progress: show a progress bar.
     """
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    if env_id not in gym.registry:
-        import morphtransfer_envs  # noqa: F401
-
-        if env_id not in gym.registry:
-            raise gym.error.UnregisteredEnv(f"unknown env id {env_id!r}")
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
     env_kwargs = dict(env_kwargs or {})
+    what = describe_env(env)
+    maker = _env_maker(env, env_kwargs)
+    probe = env if maker is None else _made(maker, None, what)
+    assert isinstance(probe, gym.Env)
+    obs_space, act_space = check_box_spaces(probe.observation_space, probe.action_space, what)
+    if maker is None and workers > 1:
+        warnings.warn(f"collecting from {what} in this process, not {workers} workers: an env instance cannot be "
+                      "sent to worker processes; pass a factory (a callable returning a new env) or a registered "
+                      "ID to use them", stacklevel=2)
+        workers = 1
     seeds = [seed + i for i in range(episodes)]
     chunk = max(1, min(50, episodes // max(1, workers * 4) or 1))
     chunks = [seeds[i : i + chunk] for i in range(0, episodes, chunk)]
-    bar = tqdm(total=episodes, desc=f"collect {env_id}", unit="ep", disable=not progress, dynamic_ncols=True)
+    bar = tqdm(total=episodes, desc=f"collect {what}", unit="ep", disable=not progress, dynamic_ncols=True)
     results: list[list[dict[str, np.ndarray]]] = []
     if workers > 1 and len(chunks) > 1:
+        assert maker is not None
+        payload = cloudpickle.dumps(maker)  # factories may be lambdas or closures, as SB3's SubprocVecEnv takes
+        spaces = (probe.observation_space, probe.action_space)
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            for part in pool.map(_collect_episodes, [env_id] * len(chunks), [env_kwargs] * len(chunks), chunks, [max_episode_steps] * len(chunks)):
-                results.append(part)
-                bar.update(len(part))
+            jobs = [pool.submit(_worker, payload, spaces, c, seed, max_episode_steps, what) for c in chunks]
+            for job in jobs:
+                results.append(job.result())
+                bar.update(len(results[-1]))
     else:
+        # A factory is called a second time here, so that one whose envs differ is caught with one worker too.
+        rollout_env = probe if maker is None else _made(maker, (probe.observation_space, probe.action_space), what)
         for c in chunks:
-            results.append(_collect_episodes(env_id, env_kwargs, c, max_episode_steps))
+            results.append(_rollouts(rollout_env, c, seed, max_episode_steps, what))
             bar.update(len(c))
+        if rollout_env is not probe:
+            rollout_env.close()
     bar.close()
+    if maker is not None:
+        probe.close()
     flat = [ep for part in results for ep in part]
-    probe = gym.make(env_id, **env_kwargs)
     meta = {
-        "env_id": env_id,
+        "env_id": env if isinstance(env, str) else None,
+        "env": what,
         "env_kwargs": env_kwargs,
         "episodes": episodes,
         "seed": seed,
         "max_episode_steps": max_episode_steps,
         "std_floor": std_floor,
-        "observation_space": {"shape": list(probe.observation_space.shape)},
-        "action_space": {
-            "shape": list(probe.action_space.shape),
-            "low": probe.action_space.low.tolist(),
-            "high": probe.action_space.high.tolist(),
-        },
+        "observation_space": box_dict(obs_space),
+        "action_space": box_dict(act_space),
         "versions": library_versions(),
     }
-    probe.close()
-    data = Transitions(
+    return Transitions(
         obs=np.concatenate([e["obs"] for e in flat]).astype(np.float32),
         actions=np.concatenate([e["actions"] for e in flat]).astype(np.float32),
         next_obs=np.concatenate([e["next_obs"] for e in flat]).astype(np.float32),
@@ -258,4 +407,3 @@ def collect(
         terminated=np.concatenate([e["terminated"] for e in flat]).astype(bool),
         meta=meta,  # its std_floor is what __post_init__ fits the normaliser with
     )
-    return data

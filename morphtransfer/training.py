@@ -21,13 +21,17 @@ from morphtransfer.data import DatasetError, Transitions
 from morphtransfer.methods import LOSS_TERMS, Batch, LossOptions, Method, TransferModel, discriminator_loss, weighted_loss
 from morphtransfer.nets import InverseDynamics
 
-SELECTION_CRITERIA = ("unpaired", "target-return", "last")
 #: Held-out transitions used by the unpaired selection criterion (a fixed subset).
 MAX_HOLDOUT = 20_000
 
 
 class TrainingDivergedError(RuntimeError):
-    """A loss became NaN or infinite; the model was restored to its last finite state."""
+    """A loss became NaN or infinite; the model was restored to its last finite state.
+
+    :func:`morphtransfer.fit` sets ``maps`` to the maps so restored.
+    """
+
+    maps = None
 
 
 @dataclass
@@ -139,18 +143,11 @@ def fit_maps(
         A :class:`FitReport`; ``model`` ends holding the selected parameters.
     """
     train, selection = config.train, config.selection
-    if selection.criterion not in SELECTION_CRITERIA:
-        raise ValueError(f"unknown selection criterion {selection.criterion!r}; known: {SELECTION_CRITERIA}")
+    # Choice fields were checked when the config was built (morphtransfer.config); these depend on the call.
     if selection.criterion == "target-return" and target_return is None:
         raise ValueError("selection criterion 'target-return' needs a source policy and the target env")
     if selection.criterion == "unpaired" and (source_holdout is None or target_holdout is None or not len(source_holdout) or not len(target_holdout)):
         raise ValueError("selection criterion 'unpaired' needs held-out data (data.holdout_fraction > 0)")
-    if train.adversarial_loss not in ("gan", "lsgan"):
-        raise ValueError(f"unknown adversarial loss {train.adversarial_loss!r}; use 'gan' or 'lsgan'")
-    if train.loss_reduction not in ("mean", "sum"):
-        raise ValueError(f"unknown loss_reduction {train.loss_reduction!r}; use 'mean' (over dims, the public code) or 'sum'")
-    if train.effect_loss not in ("kl", "l1"):
-        raise ValueError(f"unknown effect_loss {train.effect_loss!r}; use 'kl' (the paper) or 'l1' (the public code)")
     if train.threads:
         torch.set_num_threads(train.threads)
     torch.manual_seed(config.seed)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ import torch
 from morphtransfer import CrossDomainTransferWrapper
 from morphtransfer.config import ActionPriorConfig, NetConfig
 from morphtransfer.methods import get_method
-from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config
+from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config, untrained_maps
 
 
 def build(prior: ActionPriorConfig | None):
@@ -46,11 +47,11 @@ def test_warm_start_runs_once_and_pulls_inverse_effects_to_the_prior(synthetic_d
     source, target = synthetic_data
     config = tiny_config("train.iterations=2")  # the pair config holds the prior
     wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc-prior", config=config, seed=0)
-    p_before = [t.clone() for t in wrapper.model.P.parameters()]
-    h_before = [t.clone() for t in wrapper.model.H.parameters()]
+    untrained = untrained_maps(dataclasses.replace(config, method="ecc-prior"), source, target).model
     wrapper.fit(source, target, progress=False)
-    assert all(torch.equal(a, b) for a, b in zip(p_before, wrapper.model.P.parameters()))  # P stays at the prior
-    assert not all(torch.equal(a, b) for a, b in zip(h_before, wrapper.model.H.parameters()))  # H learns
+    # P stays at the prior, H learns (the fit starts from the same initialisation as `untrained`)
+    assert all(torch.equal(a, b) for a, b in zip(untrained.P.parameters(), wrapper.maps.model.P.parameters()))
+    assert not all(torch.equal(a, b) for a, b in zip(untrained.H.parameters(), wrapper.maps.model.H.parameters()))
     phases = [t["phase"] for t in wrapper.report.throughput]
     assert phases == ["iter 1/2 warm start (action prior)", "iter 1/2 joint (lambda1, lambda2 > 0)",
                       "iter 2/2 joint (lambda1, lambda2 > 0)"]
@@ -59,7 +60,7 @@ def test_warm_start_runs_once_and_pulls_inverse_effects_to_the_prior(synthetic_d
     path = tmp_path / "prior.pt"
     wrapper.save(path)
     loaded = CrossDomainTransferWrapper.load(path, gym.make(TARGET_ID))
-    assert loaded.config.action_prior.source_to_target == [1, 0] and loaded.model.has_action_prior
+    assert loaded.config.action_prior.source_to_target == [1, 0] and loaded.maps.model.has_action_prior
 
 
 @pytest.mark.parametrize("pair_name", ["halfcheetah-3leg", "swimmer-4link", "ant-5leg"])

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from morphtransfer.cli import main
-from tests.conftest import TINY
+from tests.helpers import TINY
 
 SETS = [arg for item in TINY for arg in ("--set", item)] + ["--set", "eval.episodes=2"]
 
@@ -44,8 +44,11 @@ def test_fit_reuses_collected_data(tmp_path, capsys):
 def test_bad_input_exits_with_a_message(tmp_path, capsys):
     assert main(["transfer", "octopus-9arm", "--out", str(tmp_path)]) == 2
     assert "known pairs" in capsys.readouterr().err
-    assert main(["fit", "pointmass-linear", "--method", "telepathy", "--out", str(tmp_path / "m.pt"), *SETS]) == 2
-    assert "unknown method" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:  # --method's choices are METHODS
+        main(["fit", "pointmass-linear", "--method", "telepathy", "--out", str(tmp_path / "m.pt"), *SETS])
+    assert exit_.value.code == 2 and "invalid choice: 'telepathy'" in capsys.readouterr().err
+    assert main(["fit", "pointmass-linear", "--set", "method=telepathy", "--out", str(tmp_path / "m.pt"), *SETS]) == 2
+    assert "method: 'telepathy' is not one of 'ecc', 'ecc-nosym', 'ecc-prior'" in capsys.readouterr().err
     assert main(["evaluate", "pointmass-linear", "--model", str(tmp_path / "missing.pt"), "--out", str(tmp_path)]) == 2
     assert "not found" in capsys.readouterr().err
     assert main(["transfer", "pointmass-linear", "--set", "train.iterations=many", "--out", str(tmp_path)]) == 2
@@ -70,8 +73,8 @@ def test_help_names_every_method(command, capsys):
 
     with pytest.raises(SystemExit):
         main([command, "--help"])
-    text = " ".join(capsys.readouterr().out.split())
-    assert all(name in text.split() or f"{name}," in text for name in METHODS), text
+    text = capsys.readouterr().out
+    assert "{" + ",".join(sorted(METHODS)) + "}" in text, text  # argparse's choices, taken from METHODS
 
 
 @pytest.mark.parametrize("pair", ["pointmass-linear", "halfcheetah-3leg", "swimmer-4link", "ant-5leg"])

@@ -72,7 +72,7 @@ def test_unknown_env_id():
 
 def test_runs_with_other_seeds_get_other_data():
     from morphtransfer.config import dataset_seeds
-    from tests.conftest import tiny_config
+    from tests.helpers import tiny_config
 
     seeds = {dataset_seeds(tiny_config(f"seed={s}")) for s in range(3)}
     assert len(seeds) == 3 and all(src != tgt for src, tgt in seeds)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import torch
 
-from morphtransfer import CrossDomainTransferWrapper, collect, evaluate_transfer, load_transfer_config
+from morphtransfer import CrossDomainTransferWrapper, collect, evaluate_transfer, fit, load_transfer_config
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer_envs.synthetic import PointMassController, find_linear_env
-from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config, true_state_maps
+from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config, true_state_maps, untrained_maps
 
 #: The pair's config cut to ~15 s of CPU: 100 episodes (5k transitions) per domain, one iteration.
 SMALL = ["data.episodes=100", "inverse_dynamics.steps=1000", "train.iterations=1"]
@@ -20,11 +20,11 @@ def test_inverse_dynamics_recovers_the_true_actions(fitted, synthetic_data):
     _, target = synthetic_data
     y, u, y_next = (torch.as_tensor(a) for a in target.as_tensors().values())
     with torch.no_grad():
-        mean, _ = fitted.model.inv_Y(y, y_next)
+        mean, _ = fitted.maps.model.inv_Y(y, y_next)
     err = (mean - u).abs().mean(dim=0).numpy()
     half_range = gym.make(TARGET_ID).action_space.high
     assert np.all(err < 0.25 * half_range), err  # predicting 0 errs 0.5 * half_range on average
-    assert not any(p.requires_grad for p in fitted.model.inv_Y.parameters())  # frozen
+    assert not any(p.requires_grad for p in fitted.maps.model.inv_Y.parameters())  # frozen
 
 
 @pytest.fixture(scope="module")
@@ -36,9 +36,10 @@ def with_true_state_maps(synthetic_data):
         "train.phase1_steps=0", "train.phase2_steps=1500", "train.phase2_state_lr_scale=0",
         "train.lr_maps=0.003", "inverse_dynamics.steps=1500", "selection.criterion=last",
     )
-    wrapper = CrossDomainTransferWrapper(target_env, SOURCE_ID, config=config, seed=0)
-    wrapper.model.F, wrapper.model.G = true_state_maps(find_linear_env(target_env), source.normalizer, target.normalizer)
-    return wrapper.fit(source, target, progress=False)
+    init = untrained_maps(config, source, target)
+    init.model.F, init.model.G = true_state_maps(find_linear_env(target_env), source.normalizer, target.normalizer)
+    maps, _ = fit(source, target, config=config, init=init, progress=False)
+    return CrossDomainTransferWrapper(target_env, maps)
 
 
 def test_effect_loss_recovers_the_action_map(with_true_state_maps, synthetic_data):
@@ -47,7 +48,7 @@ def test_effect_loss_recovers_the_action_map(with_true_state_maps, synthetic_dat
     rng = np.random.default_rng(0)
     x = source.obs[rng.choice(len(source), 500)]
     a = rng.uniform(-1, 1, size=(500, 2)).astype(np.float32)
-    err = np.abs(with_true_state_maps.translate_action(x, a) - lin.true_target_action(a)).mean(axis=0)
+    err = np.abs(with_true_state_maps.maps.translate_action(x, a) - lin.true_target_action(a)).mean(axis=0)
     print(f"H error per action {err.round(3)} for half-ranges {np.abs(lin.scale)}")  # quoted in the README (pytest -s)
     assert np.all(err < 0.15 * np.abs(lin.scale)), err  # box +-|scale|; a random map errs ~0.5|scale|
 
@@ -62,8 +63,7 @@ def test_policy_keeps_its_return_through_the_wrapper(with_true_state_maps):
 
 def test_random_maps_lose_the_return_and_the_alignment(with_true_state_maps, synthetic_data):
     source, target = synthetic_data
-    random_maps = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, config=tiny_config(), seed=1)
-    random_maps.source_normalizer, random_maps.target_normalizer = source.normalizer, target.normalizer
+    random_maps = CrossDomainTransferWrapper(gym.make(TARGET_ID), untrained_maps(tiny_config("seed=1"), source, target))
     policy = PointMassController()
     good = evaluate_transfer(with_true_state_maps, policy, episodes=5, seed=100, progress=False)
     bad = evaluate_transfer(random_maps, policy, episodes=5, seed=100, progress=False)
@@ -84,13 +84,14 @@ def test_unpaired_selection_picks_the_lowest_held_out_loss(fitted):
 def test_target_return_selection_is_labelled_and_needs_a_policy(synthetic_data):
     source, target = synthetic_data
     config = tiny_config("selection.criterion=target-return", "selection.target_return_episodes=1")
-    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, config=config, seed=0)
     with pytest.raises(ValueError, match="policy"):
-        wrapper.fit(source, target, progress=False)
-    wrapper.fit(source, target, policy=PointMassController(), progress=False)
-    assert wrapper.report.selection["uses_target_reward"] is True
-    returns = [(h["step"], -h["selection_score"]) for h in wrapper.report.history if "selection_score" in h]
-    assert wrapper.report.selection["chosen"]["step"] == max(returns, key=lambda r: r[1])[0]
+        fit(source, target, config=config, progress=False)
+    with pytest.raises(ValueError, match="needs its env"):  # the target is data alone here
+        fit(source, target, config=config, policy=PointMassController(), progress=False)
+    maps, report = fit(source, gym.make(TARGET_ID), config=config, policy=PointMassController(), progress=False)
+    assert report.selection["uses_target_reward"] is True and maps.selection == report.selection
+    returns = [(h["step"], -h["selection_score"]) for h in report.history if "selection_score" in h]
+    assert report.selection["chosen"]["step"] == max(returns, key=lambda r: r[1])[0]
 
 
 def test_throughput_is_reported(fitted):
@@ -115,18 +116,18 @@ def learned_maps(request):
     config = load_transfer_config("pointmass-linear", overlays=[request.param], overrides=SMALL)
     source = collect(SOURCE_ID, config.data.episodes, seed=0, progress=False)
     target = collect(TARGET_ID, config.data.episodes, seed=99, progress=False)
-    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc-prior", config=config, seed=0)
-    return wrapper.fit(source, target, progress=False), source, target
+    maps, _ = fit(source, target, method="ecc-prior", config=config, seed=0, progress=False)
+    return CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), source, target
 
 
 def test_learned_maps_recover_the_known_correspondence(learned_maps):
     wrapper, source, target = learned_maps
     lin = find_linear_env(wrapper.env)
     y = target.obs[:2000]
-    g_error = lin.state_map_error(wrapper.translate_observation, y, source.normalizer.std)
+    g_error = lin.state_map_error(wrapper.maps.translate_observation, y, source.normalizer.std)
     rng = np.random.default_rng(0)
     x, a = source.obs[rng.choice(len(source), 500)], rng.uniform(-1, 1, size=(500, 2)).astype(np.float32)
-    h_error = lin.action_map_error(wrapper.translate_action, x, a)
+    h_error = lin.action_map_error(wrapper.maps.translate_action, x, a)
     print(f"{wrapper.config.train.effect_loss}, phase-2 state lr x {wrapper.config.train.phase2_state_lr_scale}: "
           f"learned G error per source dim (px py vx vy, normalised) {g_error.round(3)}; H error / |S| {h_error.round(3)}")
     assert np.all(g_error < 0.2), g_error  # an unrelated map errs ~1.1, a sign flip ~1.6
@@ -135,8 +136,7 @@ def test_learned_maps_recover_the_known_correspondence(learned_maps):
 
 def test_learned_maps_align_and_keep_the_return(learned_maps):
     wrapper, source, target = learned_maps
-    random_maps = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, config=tiny_config(), seed=1)
-    random_maps.source_normalizer, random_maps.target_normalizer = source.normalizer, target.normalizer
+    random_maps = CrossDomainTransferWrapper(gym.make(TARGET_ID), untrained_maps(tiny_config("seed=1"), source, target))
     learned = evaluate_transfer(wrapper, PointMassController(), episodes=5, seed=100, progress=False)["alignment_l2_mean"]
     baseline = evaluate_transfer(random_maps, PointMassController(), episodes=5, seed=100, progress=False)["alignment_l2_mean"]
     kept = kept_share(wrapper)

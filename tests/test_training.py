@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 import torch
 
-from morphtransfer import CrossDomainTransferWrapper
+from morphtransfer import fit
 from morphtransfer.config import InverseDynamicsConfig
 from morphtransfer.nets import InverseDynamics
 from morphtransfer.training import train_inverse_dynamics
-from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config
+from tests.helpers import tiny_config, untrained_maps
 
 
 def test_deterministic_inverse_model_never_trains_its_std(synthetic_data):
@@ -28,17 +28,17 @@ def test_deterministic_inverse_model_never_trains_its_std(synthetic_data):
 @pytest.mark.parametrize("method", ["ecc", "ecc-prior"])
 def test_l1_effect_loss_uses_deterministic_inverse_models(synthetic_data, method):
     source, target = synthetic_data
-    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method=method, config=tiny_config("train.effect_loss=l1"), seed=0)
-    inverse_models = (wrapper.model.inv_X, wrapper.model.inv_Y)
-    before = [inv.net[-1].weight[len(inv.low):].clone() for inv in inverse_models]  # the rows that give the std
-    wrapper.fit(source, target, progress=False)
-    assert all(torch.equal(inv.net[-1].weight[len(inv.low):], rows) for inv, rows in zip(inverse_models, before))
-    effects = [h["effect_FH"] for h in wrapper.report.history if "effect_FH" in h]
+    config = tiny_config("train.effect_loss=l1", f"method={method}")
+    untrained = untrained_maps(config, source, target).model  # the fit starts from the same initialisation
+    maps, report = fit(source, target, config=config, progress=False)
+    pairs = ((untrained.inv_X, maps.model.inv_X), (untrained.inv_Y, maps.model.inv_Y))
+    # the rows of the last layer that give the std never change
+    assert all(torch.equal(a.net[-1].weight[len(a.low):], b.net[-1].weight[len(b.low):]) for a, b in pairs)
+    assert not all(torch.equal(a.net[-1].weight, b.net[-1].weight) for a, b in pairs)  # the means did train
+    effects = [h["effect_FH"] for h in report.history if "effect_FH" in h]
     assert effects and all(0 <= e < float("inf") for e in effects)
 
 
-def test_unknown_effect_loss_is_refused(synthetic_data):
-    source, target = synthetic_data
-    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, config=tiny_config("train.effect_loss=mse"), seed=0)
-    with pytest.raises(ValueError, match="unknown effect_loss 'mse'"):
-        wrapper.fit(source, target, progress=False)
+def test_unknown_effect_loss_is_refused():
+    with pytest.raises(ValueError, match="train.effect_loss: 'mse' is not one of 'kl', 'l1'"):
+        tiny_config("train.effect_loss=mse")

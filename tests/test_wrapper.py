@@ -5,14 +5,15 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from morphtransfer import CheckpointError, CrossDomainTransferWrapper, TrainingDivergedError
+from morphtransfer import CheckpointError, CrossDomainTransferWrapper, TrainingDivergedError, fit
 from morphtransfer.data import DatasetError
-from tests.conftest import SOURCE_ID, TARGET_ID, tiny_config
+from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
 
 
 def test_spaces_are_the_source_spaces(fitted):
@@ -122,12 +123,15 @@ def test_diverging_training_stops_and_keeps_saved_checkpoint(fitted, synthetic_d
     path = fitted.save(tmp_path / "good.pt")
     before = path.read_bytes()
     source, target = synthetic_data
-    wrapper = CrossDomainTransferWrapper.load(path, gym.make(TARGET_ID))
-    wrapper.config = tiny_config("train.lr_maps=1e30", "train.lr_discriminators=1e30")
-    with pytest.raises(TrainingDivergedError, match="non-finite"):
-        wrapper.fit(source, target, progress=False)
+    loaded = CrossDomainTransferWrapper.load(path, gym.make(TARGET_ID))
+    state = {k: v.clone() for k, v in loaded.maps.model.state_dict().items()}
+    with pytest.raises(TrainingDivergedError, match="non-finite") as err:
+        fit(source, target, config=tiny_config("train.lr_maps=1e30", "train.lr_discriminators=1e30"), init=loaded.maps, progress=False)
     assert path.read_bytes() == before
-    obs, _ = wrapper.reset(seed=0)  # restored to its last finite parameters
+    # the maps it started from are untouched, and the diverged ones were restored to their last finite parameters
+    assert all(torch.equal(v, loaded.maps.model.state_dict()[k]) for k, v in state.items())
+    restored = CrossDomainTransferWrapper(gym.make(TARGET_ID), err.value.maps)
+    obs, _ = restored.reset(seed=0)
     assert np.all(np.isfinite(obs))
-    _, _, _, _, info = wrapper.step(np.zeros(2, dtype=np.float32))
+    _, _, _, _, info = restored.step(np.zeros(2, dtype=np.float32))
     assert np.all(np.isfinite(info["target_action"]))

@@ -1,51 +1,9 @@
-# ECC on ant-5leg. Values follow the paper and its public code (shared/reference-notes.md):
-# 1000 random episodes a domain, batch 32, Adam 1e-4 (maps) / 1e-3 (discriminators),
-# weights adversarial 10, state cycle 50, effect 50, 3 iterations x 2 phases x 10000 batches a phase for Ant, as the public code.
+# ant-5leg: only what differs from the defaults of morphtransfer.config.TransferConfig
+# (the paper's and its public code's values).
 pair: ant-5leg
-method: ecc
-seed: 0
-data:
-  episodes: 1000
-  max_episode_steps: null
-  seed: 0
-  workers: 2
-  holdout_fraction: 0.05
-  std_floor: 0.001
-nets:
-  map_hidden: [256, 256]
-  action_map_hidden: [256, 256]
-  discriminator_hidden: [256, 256]
-  inverse_hidden: [256, 256]
-  min_std: 0.01
-  max_std: 1.0
-inverse_dynamics:
-  # The reference trains 10 epochs at batch 32 (~300k steps on 1M transitions); on 2 CPU
-  # cores we take 20k steps at batch 256 (~5M samples, ~5 epochs) with the same halvings.
-  steps: 20000
-  batch_size: 256
-  lr: 0.001
-  lr_halve_at: [0.3, 0.7]
 train:
-  iterations: 3
-  phase1_steps: 10000
+  phase1_steps: 10000   # the public code's schedule for Ant
   phase2_steps: 10000
-  batch_size: 32
-  lr_maps: 0.0001
-  lr_discriminators: 0.001
-  adam_betas: [0.5, 0.999]
-  adversarial_loss: lsgan
-  weights: {adversarial: 10.0, state_cycle: 50.0, effect: 50.0}
-  log_every: 500
-  select_every: 1000
-  phase2_state_lr_scale: 1.0
-  threads: 0
-selection:
-  criterion: unpaired
-  target_return_episodes: 3
-eval:
-  episodes: 10
-  seed: 1000
-  deterministic: true
 # Hand-made joint correspondence, used only by method ecc-prior: legs 1-4 copy
 # themselves; the fifth leg (behind, on the right: where the source's leg 3 sits)
 # copies leg 3.

@@ -1,11 +1,9 @@
 # Synthetic pair with a known answer (morphtransfer_envs.synthetic): small and fast,
 # used by the tests and as a sanity check that a method recovers a linear map.
+# Only what differs from the defaults of morphtransfer.config.TransferConfig.
 pair: pointmass-linear
-method: ecc
-seed: 0
 data:
   episodes: 200          # x 50 steps = 10k transitions per domain
-  seed: 0
   workers: 1
   holdout_fraction: 0.1
 nets:
@@ -13,28 +11,16 @@ nets:
   action_map_hidden: [64, 64]
   discriminator_hidden: [64, 64]
   inverse_hidden: [64, 64]
-  min_std: 0.01
-  max_std: 1.0
 inverse_dynamics:
   steps: 2000
-  batch_size: 256
-  lr: 0.001
 train:
   iterations: 2
   phase1_steps: 1000
   phase2_steps: 1000
   batch_size: 256
   lr_maps: 0.001
-  lr_discriminators: 0.001
-  adversarial_loss: lsgan
-  weights: {adversarial: 10.0, state_cycle: 50.0, effect: 50.0}
   log_every: 250
   select_every: 250
-selection:
-  criterion: unpaired
-eval:
-  episodes: 10
-  seed: 1000
 # The joint pairing for method ecc-prior: target motor 0 is source motor 1 and the
 # other way round (the pair's true H* = S a[perm] with perm = [1, 0]). It states which
 # motor drives which and, by copying, that each pushes the same way; it does not say

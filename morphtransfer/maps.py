@@ -1,0 +1,317 @@
+"""Learned maps between two robots, and the one function that fits them.
+
+:class:`TransferMaps` holds what a transfer learned: the networks, both domains'
+normalisers, the four spaces and the config. It translates target observations into
+source ones (``x = G(y)``) and source actions into target ones (``u = H(x, a)``), and
+saves to one versioned file. :func:`fit` makes one from two domains::
+
+    maps, report = morphtransfer.fit("MorphTransfer/HalfCheetah-v0", target_env, config="halfcheetah-3leg")
+    env = CrossDomainTransferWrapper(target_env, maps)
+
+Anything with the same four spaces and two ``translate_*`` methods (the :class:`Maps`
+protocol, e.g. :class:`FunctionMaps` for hand-made maps) works in the wrapper too.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from pathlib import Path
+from typing import Any, Callable, Mapping, Protocol, runtime_checkable
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from morphtransfer.config import TransferConfig, dataset_seeds, load_transfer_config, to_dict, transfer_config_from_dict
+from morphtransfer.data import DatasetError, Normalizer, Transitions, box_dict, box_from_dict
+from morphtransfer.domains import Domain, DomainLike, as_domain
+from morphtransfer.methods import Method, TransferModel, get_method
+from morphtransfer.training import FitReport, TrainingDivergedError, fit_maps
+
+FILE_FORMAT = "morphtransfer.TransferMaps"
+FILE_VERSION = 2
+#: Earlier checkpoints (written by the wrapper) hold the same payload.
+_READABLE = {("morphtransfer.CrossDomainTransferWrapper", 1), (FILE_FORMAT, FILE_VERSION)}
+
+
+class CheckpointError(ValueError):
+    """A saved model is missing, corrupt, or was made for other envs."""
+
+
+@runtime_checkable
+class Maps(Protocol):
+    """What :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` needs of a pair of maps."""
+
+    observation_space: gym.spaces.Box  #: the source's
+    action_space: gym.spaces.Box  #: the source's
+    target_observation_space: gym.spaces.Box
+    target_action_space: gym.spaces.Box
+
+    def translate_observation(self, target_obs: np.ndarray) -> np.ndarray: ...
+
+    def translate_action(self, source_obs: np.ndarray, source_action: np.ndarray,
+                         generator: torch.Generator | None = None) -> np.ndarray: ...
+
+
+class FunctionMaps:
+    """Maps given as plain functions ``state_map(y) -> x`` and ``action_map(x, a) -> u``.
+
+    For hand-made correspondences (``benchmarks/handmade_maps.py``) and for mixing
+    learned and hand-made halves (``benchmarks/diagnose_maps.py``).
+    """
+
+    def __init__(self, source_spaces: tuple[gym.spaces.Box, gym.spaces.Box], target_spaces: tuple[gym.spaces.Box, gym.spaces.Box],
+                 state_map: Callable[[np.ndarray], np.ndarray], action_map: Callable[[np.ndarray, np.ndarray], np.ndarray]):
+        self.observation_space, self.action_space = source_spaces
+        self.target_observation_space, self.target_action_space = target_spaces
+        self.state_map, self.action_map = state_map, action_map
+
+    def translate_observation(self, target_obs: np.ndarray) -> np.ndarray:
+        return np.asarray(self.state_map(np.asarray(target_obs)), dtype=self.observation_space.dtype)
+
+    def translate_action(self, source_obs: np.ndarray, source_action: np.ndarray, generator: torch.Generator | None = None) -> np.ndarray:
+        u = self.action_map(np.asarray(source_obs), np.asarray(source_action))
+        return np.clip(u, self.target_action_space.low, self.target_action_space.high).astype(self.target_action_space.dtype)
+
+
+class TransferMaps:
+    """The learned maps of one transfer, with their normalisers, spaces and config.
+
+    Build with :func:`fit` (trained) or :meth:`build` (untrained: a random-maps
+    reference); restore with :meth:`load`. ``model`` holds every network (F, G, H, P,
+    the discriminators and the frozen inverse models) in the normalised state spaces.
+
+    Attributes:
+        observation_space, action_space: the source robot's spaces.
+        target_observation_space, target_action_space: the target robot's.
+        config: the :class:`TransferConfig` the maps were built and trained with.
+        selection: how the final maps were chosen (criterion, uses of target reward, step).
+    """
+
+    def __init__(self, model: TransferModel, config: TransferConfig, source_spaces: tuple[gym.spaces.Box, gym.spaces.Box],
+                 target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], source_normalizer: Normalizer, target_normalizer: Normalizer,
+                 selection: Mapping[str, Any] | None = None, names: tuple[str | None, str | None] = (None, None)):
+        self.model, self.config = model, config
+        self.observation_space, self.action_space = source_spaces
+        self.target_observation_space, self.target_action_space = target_spaces
+        self.source_normalizer, self.target_normalizer = source_normalizer, target_normalizer
+        self.selection: dict[str, Any] = dict(selection or {})
+        self.source_name, self.target_name = names
+
+    @property
+    def method(self) -> Method:
+        return get_method(self.config.method)
+
+    @property
+    def device(self) -> torch.device:
+        return next(self.model.parameters()).device
+
+    @classmethod
+    def build(cls, config: TransferConfig, source_spaces: tuple[gym.spaces.Box, gym.spaces.Box],
+              target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], source_normalizer: Normalizer, target_normalizer: Normalizer,
+              names: tuple[str | None, str | None] = (None, None), device: str | torch.device = "cpu") -> "TransferMaps":
+        """Untrained maps of ``config.method``, initialised from ``config.seed``."""
+        (obs, act), (tobs, tact) = source_spaces, target_spaces
+        torch.manual_seed(config.seed)
+        model = get_method(config.method).build(obs.shape[0], act.low, act.high, tobs.shape[0], tact.low, tact.high, config.nets,
+                                                action_prior=config.action_prior).to(device)
+        return cls(model, config, source_spaces, target_spaces, source_normalizer, target_normalizer, names=names)
+
+    # ------------------------------------------------------------------ translation
+    def translate_observation(self, target_obs: np.ndarray) -> np.ndarray:
+        """x = G(y) in raw source units (one observation or a batch)."""
+        y = (np.asarray(target_obs, dtype=np.float32) - self.target_normalizer.mean) / self.target_normalizer.std
+        with torch.no_grad():
+            x = self.model.G(torch.as_tensor(y, device=self.device)).cpu().numpy()
+        return (x * self.source_normalizer.std + self.source_normalizer.mean).astype(self.observation_space.dtype)
+
+    def translate_action(self, source_obs: np.ndarray, source_action: np.ndarray, generator: torch.Generator | None = None) -> np.ndarray:
+        """u = H(x, a) inside the target's action box: H's mean, or a sample drawn with ``generator``."""
+        x = (np.asarray(source_obs, dtype=np.float32) - self.source_normalizer.mean) / self.source_normalizer.std
+        a = np.clip(np.asarray(source_action, dtype=np.float32), self.action_space.low, self.action_space.high)
+        with torch.no_grad():
+            mean, std = self.model.H(torch.as_tensor(x, device=self.device), torch.as_tensor(a, device=self.device))
+            u = mean if generator is None else mean + std * torch.randn(mean.shape, generator=generator).to(mean.device)
+        return np.clip(u.cpu().numpy(), self.target_action_space.low, self.target_action_space.high).astype(self.target_action_space.dtype)
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path: str | Path) -> Path:
+        """Write networks, normalisers, spaces, config and selection to one versioned file (atomically)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        payload = {
+            "format": FILE_FORMAT,
+            "version": FILE_VERSION,
+            "method": self.config.method,
+            "config": to_dict(self.config),
+            "source": {"env_id": self.source_name, "observation_space": box_dict(self.observation_space), "action_space": box_dict(self.action_space)},
+            "target": {"env_id": self.target_name, "observation_space": box_dict(self.target_observation_space),
+                       "action_space": box_dict(self.target_action_space)},
+            "normalizers": {
+                "source_mean": torch.as_tensor(self.source_normalizer.mean), "source_std": torch.as_tensor(self.source_normalizer.std),
+                "target_mean": torch.as_tensor(self.target_normalizer.mean), "target_std": torch.as_tensor(self.target_normalizer.std),
+            },
+            "state_dict": {k: v.cpu() for k, v in self.model.state_dict().items()},
+            "selection": self.selection,
+        }
+        tmp = path.with_name(path.name + ".tmp")
+        torch.save(payload, tmp)
+        tmp.replace(path)  # an interrupted save never clobbers an older file
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> "TransferMaps":
+        """Read maps written by :meth:`save`; with ``target_env``, check that they were made for its spaces."""
+        path = Path(path)
+        if not path.exists():
+            raise CheckpointError(f"transfer checkpoint not found: {path}")
+        try:
+            payload = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as exc:
+            raise CheckpointError(f"{path} is not a readable morphtransfer checkpoint ({type(exc).__name__}: {exc})") from exc
+        if not isinstance(payload, dict) or (payload.get("format"), payload.get("version")) not in _READABLE:
+            found = (payload.get("format"), payload.get("version")) if isinstance(payload, dict) else type(payload).__name__
+            raise CheckpointError(f"{path} is not a morphtransfer TransferMaps checkpoint this version reads (found {found})")
+        source, target = payload["source"], payload["target"]
+        target_spaces = (box_from_dict(target["observation_space"]), box_from_dict(target["action_space"]))
+        if target_env is not None:
+            check_target_env(target_env, target_spaces, f"{path} was made for target {target['env_id']}", CheckpointError)
+        config = transfer_config_from_dict(payload["config"])
+        n = payload["normalizers"]
+        maps = cls.build(config, (box_from_dict(source["observation_space"]), box_from_dict(source["action_space"])), target_spaces,
+                         Normalizer(n["source_mean"].numpy(), n["source_std"].numpy()),
+                         Normalizer(n["target_mean"].numpy(), n["target_std"].numpy()),
+                         names=(source["env_id"], target["env_id"]), device=device)
+        try:
+            maps.model.load_state_dict(payload["state_dict"])
+        except RuntimeError as exc:
+            raise CheckpointError(f"{path}: saved networks do not fit this configuration ({exc})") from exc
+        maps.selection = dict(payload.get("selection", {}))
+        return maps
+
+
+def check_target_env(env: gym.Env, target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], made_for: str,
+                     error: type[Exception] = ValueError) -> None:
+    """Raise ``error`` unless ``env`` has the target's obs/action dims."""
+    obs_dim, act_dim = target_spaces[0].shape[0], target_spaces[1].shape[0]
+    if not isinstance(env.observation_space, gym.spaces.Box) or not isinstance(env.action_space, gym.spaces.Box):
+        raise error(f"{made_for} (Box spaces), but the given env has {env.observation_space} / {env.action_space}")
+    got = (env.observation_space.shape[0], env.action_space.shape[0])
+    if got != (obs_dim, act_dim):
+        env_id = env.spec.id if env.spec else type(env.unwrapped).__name__
+        raise error(f"{made_for} with obs/action dims {obs_dim}/{act_dim}, but the given target env {env_id} has {got[0]}/{got[1]}")
+
+
+def resolve_config(config: TransferConfig | str | Path | Mapping[str, Any] | None, method: str | None = None,
+                   seed: int | None = None) -> TransferConfig:
+    """The run's config: ``config`` (an object, a pair name or YAML path, a dict over the
+    defaults, or ``None`` for the defaults) with ``method`` and ``seed`` where given.
+
+    Arguments left as ``None`` take the config's value; given ones are checked as the
+    config's own fields are.
+    """
+    if config is None:
+        config = TransferConfig()
+    elif isinstance(config, (str, Path)):
+        config = load_transfer_config(str(config))
+    elif isinstance(config, Mapping):
+        config = transfer_config_from_dict(dict(config))
+    elif not isinstance(config, TransferConfig):
+        raise TypeError(f"config must be a TransferConfig, a pair name, a YAML path, a dict or None; got {type(config).__name__}")
+    changes = {k: v for k, v in (("method", method), ("seed", seed)) if v is not None}
+    return dataclasses.replace(config, **changes) if changes else config
+
+
+def fit(
+    source: DomainLike,
+    target: DomainLike,
+    method: str | None = None,
+    config: TransferConfig | str | Path | Mapping[str, Any] | None = None,
+    seed: int | None = None,
+    *,
+    policy: Any = None,
+    init: TransferMaps | None = None,
+    progress: bool = True,
+    device: str = "cpu",
+) -> tuple[TransferMaps, FitReport]:
+    """Learn the maps between two robots from unpaired data.
+
+    Args:
+        source, target: each an env ID, env instance, env factory, ``Transitions``,
+            ``.npz`` path or Minari dataset (:func:`morphtransfer.domains.as_domain`).
+            Data is collected from envs as ``config.data`` says.
+        method: a key of :data:`morphtransfer.methods.METHODS` (``None``: the config's).
+        config: a :class:`TransferConfig`, a pair name or YAML path, a dict of values
+            over the defaults (e.g. ``{"method": "ecc-prior", "action_prior": {...}}``),
+            or ``None`` for the defaults, which size every network from the spaces.
+        seed: run seed of data, initialisation and sampling (``None``: the config's).
+        policy: a source policy with ``predict``; only the oracle selection criterion
+            ``"target-return"`` needs it (and a target env).
+        init: start from (a copy of) these maps and their normalisers instead of a
+            fresh initialisation; ``init`` itself is never changed.
+        progress: progress bars and throughput lines.
+        device: torch device of the networks.
+
+    Every check that can be made before collecting data is made first: the config's
+    values, the method and its action prior against the robots' dims, the spaces.
+    """
+    config = resolve_config(config, method, seed)
+    src, tgt = as_domain(source, "source"), as_domain(target, "target")
+    if config.selection.criterion == "target-return":
+        if policy is None:
+            raise ValueError("selection criterion 'target-return' needs fit(policy=...)")
+        tgt.make_env("target")  # fails now, not after collecting, where the target is data alone
+    spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
+    if init is not None:
+        _check_init(init, spaces)
+    # Built before any data is collected: an unknown method or a prior that does not fit the dims fails here.
+    placeholder = Normalizer(np.zeros(1, np.float32), np.ones(1, np.float32))
+    maps = TransferMaps.build(config, *spaces, placeholder, placeholder, names=(src.name, tgt.name), device=device)
+    if init is not None:
+        maps.model = copy.deepcopy(init.model)  # a copy of the modules themselves: init may hold fixed, hand-made ones
+
+    d = config.data
+    source_seed, target_seed = dataset_seeds(config)
+    kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)
+    source_data = src.transitions(d.episodes, source_seed, **kw)
+    target_data = tgt.transitions(d.episodes, target_seed, **kw)
+    source_data.check_spaces(*spaces[0], "source")
+    target_data.check_spaces(*spaces[1], "target")
+    if init is not None:  # the init's networks work in the init's normalised units
+        source_data = dataclasses.replace(source_data, normalizer=init.source_normalizer)
+        target_data = dataclasses.replace(target_data, normalizer=init.target_normalizer)
+    maps.source_normalizer, maps.target_normalizer = source_data.normalizer, target_data.normalizer
+
+    source_train, source_hold = source_data.split(d.holdout_fraction, seed=config.seed)
+    target_train, target_hold = target_data.split(d.holdout_fraction, seed=config.seed + 1)
+    target_return = None
+    if config.selection.criterion == "target-return":
+        from morphtransfer.evaluation import evaluate_transfer
+        from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+        scoring_env = CrossDomainTransferWrapper(tgt.make_env("target"), maps)
+        episodes = config.selection.target_return_episodes
+
+        def target_return(_: TransferModel) -> float:
+            return evaluate_transfer(scoring_env, policy, episodes=episodes, seed=config.eval.seed + 7919, progress=False)["return_mean"]
+
+    try:
+        report = fit_maps(maps.model, maps.method, config, source_train, target_train, source_hold, target_hold,
+                          target_return=target_return, progress=progress)
+    except TrainingDivergedError as exc:
+        exc.maps = maps  # restored to their last finite state
+        raise
+    maps.selection = dict(report.selection)
+    return maps, report
+
+
+def _check_init(init: TransferMaps, spaces: tuple[tuple[gym.spaces.Box, gym.spaces.Box], ...]) -> None:
+    have = ((init.observation_space, init.action_space), (init.target_observation_space, init.target_action_space))
+    for role, (mine, given) in zip(("source", "target"), zip(have, spaces)):
+        if (mine[0].shape, mine[1].shape) != (given[0].shape, given[1].shape):
+            raise DatasetError(f"init maps were made for {role} obs/action dims {mine[0].shape[0]}/{mine[1].shape[0]}, "
+                               f"but the {role} has {given[0].shape[0]}/{given[1].shape[0]}")
+
+
+__all__ = ["CheckpointError", "Domain", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "resolve_config"]
