@@ -30,7 +30,7 @@ from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer.zoo import load_policy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from handmade_maps import STATE_INDEX, MappedEnv, index_maps  # noqa: E402
+from handmade_maps import STATE_INDEX, index_maps, mapped_env  # noqa: E402
 
 
 def main() -> None:
@@ -50,8 +50,8 @@ def main() -> None:
 
     target = Transitions.load(Path(args.data) / "target.npz")
     y = target.obs[np.random.default_rng(0).choice(len(target), min(5000, len(target)), replace=False)]
-    mean, std = wrapper.source_normalizer.mean, wrapper.source_normalizer.std
-    learned, handmade = wrapper.translate_observation(y), G0(y)
+    mean, std = wrapper.maps.source_normalizer.mean, wrapper.maps.source_normalizer.std
+    learned, handmade = wrapper.maps.translate_observation(y), G0(y)
     error = np.abs((learned - handmade) / std).mean(axis=0)
     offset = ((learned - mean) / std).mean(axis=0)
     corr = [np.corrcoef(learned[:, i], handmade[:, i])[0, 1] for i in range(learned.shape[1])]
@@ -61,15 +61,14 @@ def main() -> None:
 
     maps = {
         "G0": G0,
-        "G": lambda obs: wrapper.translate_observation(obs[None])[0],
+        "G": lambda obs: wrapper.maps.translate_observation(obs[None])[0],
         "H0": H0,
-        "H": lambda x, a: wrapper.translate_action(x[None], a[None])[0],
+        "H": lambda x, a: wrapper.maps.translate_action(x[None], a[None])[0],
     }
     source = gym.make(pair.source_id)
     for s_name, a_name in (("G0", "H0"), ("G", "H0"), ("G0", "H"), ("G", "H")):
-        mapped = MappedEnv(env, source, maps[s_name], maps[a_name])
-        ret = evaluate_in_env(mapped, policy, args.episodes, args.seed)["return_mean"]
-        print(f"{s_name} + {a_name}: return {ret:8.1f}, actions at their bounds {mapped.saturated:.0%}")
+        result = evaluate_in_env(mapped_env(env, source, maps[s_name], maps[a_name]), policy, args.episodes, args.seed)
+        print(f"{s_name} + {a_name}: return {result['return_mean']:8.1f}, actions at their bounds {result['target_actions_at_bounds']:.0%}")
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import morphtransfer_envs
-from morphtransfer import load_transfer_config
+from morphtransfer import CrossDomainTransferWrapper, FunctionMaps, load_transfer_config
 from morphtransfer.data import library_versions
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer.zoo import load_policy
@@ -39,44 +39,17 @@ STATE_INDEX = {
 }
 
 
-class MappedEnv(gym.Wrapper):
-    """The target env seen through given maps, in the source's spaces.
-
-    ``state_map(y) -> x`` and ``action_map(x, a) -> u`` are plain functions (hand-made
-    index maps here, learned or mixed ones in ``diagnose_maps.py``). Actions are clipped
-    to the target's box; ``saturated`` counts the steps' share of actions at a bound.
-    """
-
-    def __init__(self, target: gym.Env, source: gym.Env, state_map: Callable[[np.ndarray], np.ndarray],
-                 action_map: Callable[[np.ndarray, np.ndarray], np.ndarray]):
-        super().__init__(target)
-        self.observation_space, self.action_space = source.observation_space, source.action_space
-        self.state_map, self.action_map = state_map, action_map
-        self.at_bounds: list[float] = []
-
-    @property
-    def saturated(self) -> float:
-        return float(np.mean(self.at_bounds)) if self.at_bounds else 0.0
-
-    def reset(self, **kwargs):
-        y, info = self.env.reset(**kwargs)
-        self._x = self.state_map(y)
-        return self._x, info
-
-    def step(self, action):
-        low, high = self.env.action_space.low, self.env.action_space.high
-        u = np.clip(self.action_map(self._x, np.asarray(action)), low, high)
-        margin = 0.01 * (high - low)
-        self.at_bounds.append(float(np.mean((u <= low + margin) | (u >= high - margin))))
-        y, r, terminated, truncated, info = self.env.step(u)
-        self._x = self.state_map(y)
-        return self._x, r, terminated, truncated, info
-
-
 def index_maps(state_index: list[int], action_index: list[int]):
     """G0(y) = y[state_index] and H0(x, a) = a[action_index]."""
     s, a = np.asarray(state_index), np.asarray(action_index)
     return (lambda y: y[..., s]), (lambda x, act: act[..., a])
+
+
+def mapped_env(target: gym.Env, source: gym.Env, state_map: Callable, action_map: Callable) -> CrossDomainTransferWrapper:
+    """The target env seen through plain-function maps, in the source's spaces."""
+    maps = FunctionMaps((source.observation_space, source.action_space), (target.observation_space, target.action_space),
+                        state_map, action_map)
+    return CrossDomainTransferWrapper(target, maps)
 
 
 def main() -> None:
@@ -90,7 +63,7 @@ def main() -> None:
         policy = load_policy(pair.source_id)
         source, target = gym.make(pair.source_id), gym.make(pair.target_id)
         action_index = load_transfer_config(name).action_prior.source_to_target
-        handmade = evaluate_in_env(MappedEnv(target, source, *index_maps(state_index, action_index)), policy, args.episodes, args.seed)
+        handmade = evaluate_in_env(mapped_env(target, source, *index_maps(state_index, action_index)), policy, args.episodes, args.seed)
         oracle = evaluate_in_env(source, policy, args.episodes, args.seed)
         random = evaluate_in_env(gym.make(pair.target_id), None, args.episodes, args.seed)
         row = {k: {"return_mean": d["return_mean"], "return_std": d["return_std"]}

@@ -32,7 +32,7 @@ import torch
 import yaml
 
 import morphtransfer_envs  # noqa: F401
-from morphtransfer import CrossDomainTransferWrapper, collect, evaluate_transfer, load_transfer_config
+from morphtransfer import CrossDomainTransferWrapper, collect, evaluate_transfer, fit, load_transfer_config
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer_envs.synthetic import PointMassController, find_linear_env
 
@@ -49,13 +49,13 @@ def fit_synthetic(method: str, seed: int, overrides: list[str], presets: list[st
     source = collect(SOURCE, config.data.episodes, seed=0, progress=False, env_kwargs=env_kwargs)
     target = collect(TARGET, config.data.episodes, seed=99, progress=False, env_kwargs=target_kwargs)
     env = gym.make(TARGET, **target_kwargs)
-    wrapper = CrossDomainTransferWrapper(env, gym.make(SOURCE, **env_kwargs), method=method, config=config, seed=seed)
-    return wrapper.fit(source, target, progress=False), source, target, find_linear_env(env)
+    maps, _ = fit(source, target, method=method, config=config, progress=False)
+    return CrossDomainTransferWrapper(env, maps), source, target, find_linear_env(env)
 
 
 def state_map_error(wrapper: CrossDomainTransferWrapper, source, target, lin) -> np.ndarray:
     """Mean |G(y) - G*(y)| per source dimension on 5000 target states, in normalised units."""
-    return lin.state_map_error(wrapper.translate_observation, target.obs[:5000], source.normalizer.std)
+    return lin.state_map_error(wrapper.maps.translate_observation, target.obs[:5000], source.normalizer.std)
 
 
 def main() -> None:
@@ -76,7 +76,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     x = source.obs[rng.choice(len(source), 500)]
     a = rng.uniform(-1, 1, (500, 2)).astype(np.float32)
-    h_error = lin.action_map_error(wrapper.translate_action, x, a)
+    h_error = lin.action_map_error(wrapper.maps.translate_action, x, a)
     source_env = gym.make(SOURCE, **env_kwargs)
     policy = PointMassController(source_env.unwrapped)
     oracle = evaluate_in_env(source_env, policy, episodes=5, seed=100)["return_mean"]

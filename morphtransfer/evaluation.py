@@ -81,19 +81,34 @@ def evaluate_transfer(
 
 
 def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, seed: int = 0, deterministic: bool = True) -> dict[str, Any]:
-    """Returns of ``policy`` acting directly in ``env`` (``None``: uniform random actions)."""
-    returns, lengths = [], []
+    """Returns of ``policy`` acting directly in ``env`` (``None``: uniform random actions).
+
+    Through a :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` (whose ``info``
+    carries ``target_action``) it also reports ``target_actions_at_bounds``: the share of
+    executed target actions within 1% of the range from a bound (saturation).
+    """
+    returns, lengths, at_bounds = [], [], []
     for k in range(episodes):
         obs, _ = env.reset(seed=seed + k)
         env.action_space.seed(seed + k)
         total, steps, done = 0.0, 0, False
         while not done:
             action = env.action_space.sample() if policy is None else policy.predict(obs, deterministic=deterministic)[0]
-            obs, reward, terminated, truncated, _ = env.step(action)
+            obs, reward, terminated, truncated, info = env.step(action)
+            if "target_action" in info:
+                at_bounds.append(_at_bounds(info["target_action"], env.unwrapped.action_space))
             total += float(reward)
             steps += 1
             done = terminated or truncated
         returns.append(total)
         lengths.append(steps)
-    return {"episodes": episodes, "seed": seed, "returns": returns, "return_mean": float(np.mean(returns)),
-            "return_std": float(np.std(returns)), "episode_lengths": lengths}
+    result = {"episodes": episodes, "seed": seed, "returns": returns, "return_mean": float(np.mean(returns)),
+              "return_std": float(np.std(returns)), "episode_lengths": lengths}
+    if at_bounds:
+        result["target_actions_at_bounds"] = float(np.mean(at_bounds))
+    return result
+
+
+def _at_bounds(u: np.ndarray, space: gym.spaces.Box) -> float:
+    margin = 0.01 * (space.high - space.low)
+    return float(np.mean((u <= space.low + margin) | (u >= space.high - margin)))

@@ -89,7 +89,7 @@ def to_minari(data: Transitions, dataset_id: str, root: str | Path | None = None
     meta = {key: value for key, value in data.meta.items() if key != "format_version"}
     with _datasets_root(root):
         return minari.create_dataset_from_buffers(
-            dataset_id, buffers, env=env, observation_space=data.observation_space, action_space=data.action_space,
+            dataset_id, buffers, env=env, eval_env=env, observation_space=data.observation_space, action_space=data.action_space,
             algorithm_name="uniform random actions", author="morphtransfer", author_email="-", code_permalink="-",
             description=META_PREFIX + json.dumps(meta), data_format="hdf5",
         )
