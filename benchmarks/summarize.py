@@ -1,13 +1,18 @@
-"""Summarise committed transfer runs into a Markdown table (results/README.md).
+"""Generate the results tables of README.md and results/README.md from the committed result files.
 
-    python benchmarks/summarize.py            # reads results/*/results.json
+    python benchmarks/summarize.py            # print every table
+    python benchmarks/summarize.py --write    # rewrite the tables in place (between their markers)
+    python benchmarks/summarize.py --check    # exit 1 if a committed table is out of date (a test runs this)
 
-Each run folder is what ``morphtransfer transfer PAIR --seed S --out results/NAME``
-wrote, minus the large data and model files (see results/README.md for commands).
+Inputs: ``results/*/results.json`` (what ``morphtransfer transfer PAIR --seed S --out
+results/NAME`` wrote), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
+``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``). A table sits in a
+Markdown file between ``<!-- summarize:NAME -->`` and ``<!-- /summarize -->``.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import re
 import statistics
@@ -15,40 +20,135 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent / "results"
+REPO = Path(__file__).resolve().parent.parent
+RESULTS = REPO / "results"
+
+#: Table I of the paper (5 seeds x 10 episodes, target-return selection): ECC mean, std, oracle.
+PAPER_ECC = {"halfcheetah-3leg": (1981, 73, 6773), "swimmer-4link": (207, 22, 302), "ant-5leg": (872, 78, 4320)}
+#: The recipe of the headline table: the public code's (`--preset public-code`), the best measured over seeds.
+HEADLINE_RECIPE = "ecc-prior-l1"
 
 
-def rows() -> list[str]:
+def _runs() -> dict[str, dict]:
+    return {p.parent.name: json.loads(p.read_text()) for p in sorted(RESULTS.glob("*/results.json"))}
+
+
+def _fmt(d: dict) -> str:
+    return f"{d['return_mean']:.1f} ± {d['return_std']:.1f}" if d else "-"
+
+
+def runs_table() -> list[str]:
+    """Every committed MuJoCo run, one row each."""
     out = ["| run | pair | method | seed | transferred return | oracle (source) | random (target) | alignment L1 / L2 | selection | fit time |",
            "|---|---|---|---|---|---|---|---|---|---|"]
-    for path in sorted(ROOT.glob("*/results.json")):
-        r = json.loads(path.read_text())
+    for name, r in _runs().items():
         t, o, rnd = r["transfer"], r.get("oracle_in_source", {}), r.get("random_policy_in_target", {})
-        fmt = lambda d: f"{d['return_mean']:.1f} ± {d['return_std']:.1f}" if d else "-"  # noqa: E731
         sel = r.get("selection", {}).get("criterion", "?")
-        out.append(f"| {path.parent.name} | {r['pair']} | {r['method']} | {r['seed']} | {fmt(t)} | {fmt(o)} | {fmt(rnd)} | "
+        out.append(f"| {name} | {r['pair']} | {r['method']} | {r['seed']} | {_fmt(t)} | {_fmt(o)} | {_fmt(rnd)} | "
                    f"{t['alignment_l1_mean']:.3f} / {t['alignment_l2_mean']:.3f} | {sel} | {r.get('fit_seconds', '-')} s |")
     return out
 
 
-def across_seeds() -> list[str]:
-    """One row per recipe run on several seeds: the mean and std of the per-seed mean returns."""
-    groups: dict[str, dict[int, float]] = defaultdict(dict)
-    for path in sorted(ROOT.glob("*-seed*/results.json")):
-        r = json.loads(path.read_text())
-        groups[re.sub(r"-seed\d+$", "", path.parent.name)][r["seed"]] = r["transfer"]["return_mean"]
+def _by_recipe() -> dict[str, dict[int, dict]]:
+    groups: dict[str, dict[int, dict]] = defaultdict(dict)
+    for name, r in _runs().items():
+        if re.search(r"-seed\d+$", name):
+            groups[re.sub(r"-seed\d+$", "", name)][r["seed"]] = r
+    return groups
+
+
+def seeds_table() -> list[str]:
+    """One row per recipe run on several seeds: per-seed means, and their mean and std."""
     out = ["| recipe | seeds | per-seed mean returns | mean ± std over seeds |", "|---|---|---|---|"]
-    for name, by_seed in sorted(groups.items()):
+    for name, by_seed in sorted(_by_recipe().items()):
         if len(by_seed) < 2:
             continue
-        values = [by_seed[s] for s in sorted(by_seed)]
+        values = [by_seed[s]["transfer"]["return_mean"] for s in sorted(by_seed)]
         out.append(f"| {name} | {', '.join(map(str, sorted(by_seed)))} | {' / '.join(f'{v:.1f}' for v in values)} | "
                    f"{statistics.mean(values):.1f} ± {statistics.pstdev(values):.1f} |")
     return out
 
 
+def headline_table() -> list[str]:
+    """Per pair: the headline recipe over its seeds, the references, and the paper's ECC."""
+    handmade = json.loads((RESULTS / "handmade-maps.json").read_text())["pairs"]
+    out = ["| pair | ours: `--preset public-code`, per seed | over seeds | oracle | random | hand-made maps | paper's ECC (oracle) | ours / paper |",
+           "|---|---|---|---|---|---|---|---|"]
+    recipes = _by_recipe()
+    for pair, (paper, paper_std, paper_oracle) in PAPER_ECC.items():
+        by_seed = recipes.get(f"{pair}-{HEADLINE_RECIPE}", {})
+        if not by_seed:
+            continue
+        values = [by_seed[s]["transfer"]["return_mean"] for s in sorted(by_seed)]
+        first = by_seed[min(by_seed)]
+        hand = handmade.get(pair, {}).get("handmade_maps")
+        hand_text = f"{hand['return_mean']:.1f}" if hand else "–"
+        mean = statistics.mean(values)
+        out.append(
+            f"| {pair} | {' / '.join(f'{v:.1f}' for v in values)} (seeds {min(by_seed)}–{max(by_seed)}) | "
+            f"**{mean:.1f} ± {statistics.pstdev(values):.1f}** | {first['oracle_in_source']['return_mean']:.1f} | "
+            f"{first['random_policy_in_target']['return_mean']:.1f} | {hand_text} | "
+            f"{paper} ± {paper_std} ({paper_oracle}) | {mean / paper:.2f} |")
+    return out
+
+
+def _synthetic_label(r: dict) -> str:
+    parts = [f"`{r['method']}`"] + [f"`--preset {p}`" for p in r["presets"]] + [f"`--set {o}`" for o in r["overrides"]]
+    if r["target_kwargs"].get("action_scale"):
+        parts.append(f"target motor scale {r['target_kwargs']['action_scale']} (motor 0 reversed)")
+    parts += [f"`--env {k}={v}`" for k, v in r["env_kwargs"].items()]
+    return ", ".join(parts)
+
+
+def synthetic_table() -> list[str]:
+    """The synthetic known-answer fits: G and H errors at seed 0, return kept per seed."""
+    groups: dict[str, dict[int, dict]] = defaultdict(dict)
+    for line in (RESULTS / "synthetic" / "runs.jsonl").read_text().splitlines():
+        r = json.loads(line)
+        groups[_synthetic_label(r)][r["seed"]] = r
+    out = ["| recipe | G error (px, py, vx, vy), seed 0 | H error / \\|S\\|, seed 0 | return kept, per seed |", "|---|---|---|---|"]
+    for label, by_seed in groups.items():
+        first = by_seed[min(by_seed)]
+        kept = " / ".join(f"{by_seed[s]['return_kept']:.0%}" for s in sorted(by_seed))
+        out.append(f"| {label} | {', '.join(f'{e:.2f}' for e in first['g_error_px_py_vx_vy'])} | "
+                   f"{', '.join(f'{e:.2f}' for e in first['h_error_over_scale'])} | {kept} (seeds {', '.join(map(str, sorted(by_seed)))}) |")
+    return out
+
+
+TABLES = {"runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
+FILES = [REPO / "README.md", RESULTS / "README.md"]
+BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
+
+
+def render(text: str) -> str:
+    """``text`` with every marked table regenerated."""
+    return BLOCK.sub(lambda m: m.group(1) + "\n".join(TABLES[m.group(2)]()) + "\n" + m.group(4), text)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument("--write", action="store_true", help="rewrite the marked tables in README.md and results/README.md")
+    mode.add_argument("--check", action="store_true", help="exit 1 if a marked table is out of date")
+    args = parser.parse_args()
+    if not (args.write or args.check):
+        for name, table in TABLES.items():
+            print(f"## {name}\n" + "\n".join(table()) + "\n")
+        return 0
+    stale = []
+    for path in FILES:
+        text = path.read_text()
+        new = render(text)
+        if new != text:
+            stale.append(path)
+            if args.write:
+                path.write_text(new)
+                print(f"wrote {path.relative_to(REPO)}")
+    if args.check and stale:
+        print("out of date (run python benchmarks/summarize.py --write): " + ", ".join(str(p.relative_to(REPO)) for p in stale))
+        return 1
+    return 0
+
+
 if __name__ == "__main__":
-    print("\n".join(rows()))
-    print()
-    print("\n".join(across_seeds()))
-    sys.exit(0)
+    sys.exit(main())

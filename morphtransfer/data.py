@@ -27,10 +27,11 @@ import functools
 import json
 import os
 import warnings
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Union
+from typing import Any, Union
 
 import cloudpickle
 import gymnasium as gym
@@ -56,7 +57,7 @@ class Normalizer:
     std: np.ndarray
 
     @classmethod
-    def fit(cls, x: np.ndarray, std_floor: float = 1e-3) -> "Normalizer":
+    def fit(cls, x: np.ndarray, std_floor: float = 1e-3) -> Normalizer:
         std = x.std(axis=0)
         # A (near-)constant dimension carries no information: leave it unscaled.
         std = np.where(std < std_floor, 1.0, std)
@@ -103,7 +104,7 @@ class Transitions:
     def n_episodes(self) -> int:
         return int(len(np.unique(self.episode)))
 
-    def split(self, holdout_fraction: float, seed: int = 0) -> tuple["Transitions", "Transitions"]:
+    def split(self, holdout_fraction: float, seed: int = 0) -> tuple[Transitions, Transitions]:
         """Split by whole episodes into (train, held-out); both keep this normaliser."""
         episodes = np.unique(self.episode)
         rng = np.random.default_rng(seed)
@@ -113,7 +114,7 @@ class Transitions:
         mask = np.isin(self.episode, held)
         return self._subset(~mask), self._subset(mask)
 
-    def _subset(self, mask: np.ndarray) -> "Transitions":
+    def _subset(self, mask: np.ndarray) -> Transitions:
         return Transitions(
             self.obs[mask], self.actions[mask], self.next_obs[mask], self.episode[mask],
             self.terminated[mask], dict(self.meta), self.normalizer,
@@ -136,7 +137,7 @@ class Transitions:
         return path
 
     @classmethod
-    def load(cls, path: str | Path) -> "Transitions":
+    def load(cls, path: str | Path) -> Transitions:
         """Read a dataset written by :meth:`save`; a clear :class:`DatasetError` otherwise."""
         path = Path(path)
         if not path.exists():

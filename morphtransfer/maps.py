@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Mapping, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import gymnasium as gym
 import numpy as np
@@ -110,7 +111,7 @@ class TransferMaps:
     @classmethod
     def build(cls, config: TransferConfig, source_spaces: tuple[gym.spaces.Box, gym.spaces.Box],
               target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], source_normalizer: Normalizer, target_normalizer: Normalizer,
-              names: tuple[str | None, str | None] = (None, None), device: str | torch.device = "cpu") -> "TransferMaps":
+              names: tuple[str | None, str | None] = (None, None), device: str | torch.device = "cpu") -> TransferMaps:
         """Untrained maps of ``config.method``, initialised from ``config.seed``."""
         (obs, act), (tobs, tact) = source_spaces, target_spaces
         torch.manual_seed(config.seed)
@@ -161,7 +162,7 @@ class TransferMaps:
         return path
 
     @classmethod
-    def load(cls, path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> "TransferMaps":
+    def load(cls, path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> TransferMaps:
         """Read maps written by :meth:`save`; with ``target_env``, check that they were made for its spaces."""
         path = Path(path)
         if not path.exists():

@@ -7,8 +7,8 @@ method is one entry in :data:`METHODS` (and, if it needs one, a loss term in
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import torch

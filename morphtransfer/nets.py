@@ -7,7 +7,7 @@ inside the action box of their domain.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import torch
@@ -91,7 +91,7 @@ class InverseDynamics(GaussianHead):
     def forward(self, state: torch.Tensor, next_state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # type: ignore[override]
         return super().forward(torch.cat([state, next_state], dim=-1))
 
-    def freeze(self) -> "InverseDynamics":
+    def freeze(self) -> InverseDynamics:
         """Fix the parameters: gradients still flow *through* the model, never into it."""
         for p in self.parameters():
             p.requires_grad_(False)

@@ -8,8 +8,9 @@ The maps are a separate object (:class:`~morphtransfer.maps.TransferMaps`, or an
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping, SupportsFloat
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -96,7 +97,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
         return dict(getattr(self.maps, "selection", {}))
 
     def fit(self, source: DomainLike | None = None, target: DomainLike | None = None, policy: Any = None,
-            progress: bool = True) -> "CrossDomainTransferWrapper":
+            progress: bool = True) -> CrossDomainTransferWrapper:
         """Fit the maps (see :func:`morphtransfer.fit`); returns self.
 
         ``source``/``target`` replace the domains the data comes from (e.g. datasets
@@ -147,7 +148,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
         return maps.save(path)
 
     @classmethod
-    def load(cls, path: str | Path, env: gym.Env, device: str = "cpu", deterministic_actions: bool = True) -> "CrossDomainTransferWrapper":
+    def load(cls, path: str | Path, env: gym.Env, device: str = "cpu", deterministic_actions: bool = True) -> CrossDomainTransferWrapper:
         """Saved maps around ``env``, after checking that they were made for its spaces."""
         return cls(env, TransferMaps.load(path, env, device=device), deterministic_actions=deterministic_actions)
 

@@ -7,7 +7,8 @@ drop that position, so :class:`AgentCoordinates` puts it back, as ``obs[0:2]``.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np

@@ -15,9 +15,10 @@ A plugin that fails to load is reported (a warning naming it, and
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
-from typing import Callable, Iterable, Union
+from typing import Union
 
 ENTRY_POINT_GROUP = "morphtransfer.pairs"
 

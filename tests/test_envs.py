@@ -80,11 +80,11 @@ def test_obs_starts_with_agent_coordinates(env_id):
 def test_halfcheetah_episode_is_1000_steps():
     env = gym.make("MorphTransfer/HalfCheetah3Leg-v0")
     env.reset(seed=0)
-    for step in range(1, 1001):
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated) and steps < 1001:
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
-        if terminated or truncated:
-            break
-    assert step == 1000 and truncated and not terminated
+        steps += 1
+    assert steps == 1000 and truncated and not terminated
 
 
 @pytest.mark.parametrize("name", sorted(GENERATORS))

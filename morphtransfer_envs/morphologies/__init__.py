@@ -7,7 +7,7 @@ name written under ``xml/`` to its generator, so adding a body is one function h
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import mujoco
 
