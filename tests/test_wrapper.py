@@ -135,3 +135,20 @@ def test_diverging_training_stops_and_keeps_saved_checkpoint(fitted, synthetic_d
     assert np.all(np.isfinite(obs))
     _, _, _, _, info = restored.step(np.zeros(2, dtype=np.float32))
     assert np.all(np.isfinite(info["target_action"]))
+
+
+def test_committed_checkpoints_of_the_earlier_format_still_load():
+    import json
+    from pathlib import Path
+
+    run = Path(__file__).resolve().parent.parent / "results" / "swimmer-4link-ecc-prior-l1-seed0"
+    assert torch.load(run / "model.pt", weights_only=True)["format"] == "morphtransfer.CrossDomainTransferWrapper"
+    env = CrossDomainTransferWrapper.load(run / "model.pt", gym.make("MorphTransfer/Swimmer4Link-v0"))
+    assert env.config.method == "ecc-prior" and env.selection["criterion"] == "unpaired"
+    from morphtransfer.zoo import load_policy
+
+    policy = load_policy("MorphTransfer/Swimmer-v0")
+    obs, _ = env.reset(seed=1000)  # the first evaluation episode of the committed results, its first 50 steps
+    for _ in range(50):
+        obs, *_ = env.step(policy.predict(obs, deterministic=True)[0])
+    assert np.all(np.isfinite(obs)) and json.loads((run / "results.json").read_text())["transfer"]["episodes"] == 10
