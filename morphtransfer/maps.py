@@ -259,10 +259,11 @@ def fit(
     """
     config = resolve_config(config, method, seed)
     src, tgt = as_domain(source, "source"), as_domain(target, "target")
+    scoring_env = None
     if config.selection.criterion == "target-return":
         if policy is None:
             raise ValueError("selection criterion 'target-return' needs fit(policy=...)")
-        tgt.make_env("target")  # fails now, not after collecting, where the target is data alone
+        scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:
         _check_init(init, spaces)
@@ -291,11 +292,11 @@ def fit(
         from morphtransfer.evaluation import evaluate_transfer
         from morphtransfer.wrapper import CrossDomainTransferWrapper
 
-        scoring_env = CrossDomainTransferWrapper(tgt.make_env("target"), maps)
+        scored = CrossDomainTransferWrapper(scoring_env, maps)  # the maps being trained, seen by the policy
         episodes = config.selection.target_return_episodes
 
         def target_return(_: TransferModel) -> float:
-            return evaluate_transfer(scoring_env, policy, episodes=episodes, seed=config.eval.seed + 7919, progress=False)["return_mean"]
+            return evaluate_transfer(scored, policy, episodes=episodes, seed=config.eval.seed + 7919, progress=False)["return_mean"]
 
     try:
         report = fit_maps(maps.model, maps.method, config, source_train, target_train, source_hold, target_hold,
