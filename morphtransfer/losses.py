@@ -2,7 +2,9 @@
 
 Equation numbers are those of the paper (``shared/paper/effect_cycle_consistency.tex``)
 counted in order; the LaTeX label is given too, as it is unambiguous. All functions
-return a scalar mean over the batch. Norms and KLs sum over dimensions, as the
+return the mean over the batch axis (the last axis once dimensions are reduced), keeping
+any leading axes: ``[batch, dim]`` inputs give a scalar, ``[members, batch, dim]`` inputs
+one value per member (seeds trained together). Norms and KLs sum over dimensions, as the
 equations write them; ``per_dim=True`` averages over dimensions instead (the public
 code's ``nn.L1Loss``), a constant rescaling of each term that keeps the public code's
 weights 10/50/50 meaning what they meant there.
@@ -22,11 +24,10 @@ def adversarial_discriminator_loss(real_logits: torch.Tensor, fake_logits: torch
     E[(D(real) - 1)^2] + E[D(fake)^2].
     """
     if kind == "gan":
-        return F_.binary_cross_entropy_with_logits(real_logits, torch.ones_like(real_logits)) + F_.binary_cross_entropy_with_logits(
-            fake_logits, torch.zeros_like(fake_logits)
-        )
+        return (F_.binary_cross_entropy_with_logits(real_logits, torch.ones_like(real_logits), reduction="none").mean(dim=-1)
+                + F_.binary_cross_entropy_with_logits(fake_logits, torch.zeros_like(fake_logits), reduction="none").mean(dim=-1))
     if kind == "lsgan":
-        return ((real_logits - 1) ** 2).mean() + (fake_logits**2).mean()
+        return ((real_logits - 1) ** 2).mean(dim=-1) + (fake_logits**2).mean(dim=-1)
     raise ValueError(f"unknown adversarial loss {kind!r}; use 'gan' or 'lsgan'")
 
 
@@ -37,15 +38,15 @@ def adversarial_generator_loss(fake_logits: torch.Tensor, kind: str = "lsgan") -
     -E[log D(fake)] (``"gan"``) or E[(D(fake) - 1)^2] (``"lsgan"``).
     """
     if kind == "gan":
-        return F_.binary_cross_entropy_with_logits(fake_logits, torch.ones_like(fake_logits))
+        return F_.binary_cross_entropy_with_logits(fake_logits, torch.ones_like(fake_logits), reduction="none").mean(dim=-1)
     if kind == "lsgan":
-        return ((fake_logits - 1) ** 2).mean()
+        return ((fake_logits - 1) ** 2).mean(dim=-1)
     raise ValueError(f"unknown adversarial loss {kind!r}; use 'gan' or 'lsgan'")
 
 
 def l1(a: torch.Tensor, b: torch.Tensor, per_dim: bool = False) -> torch.Tensor:
     """E[||a - b||_1]: the L1 norm over the last axis, averaged over the batch (``per_dim``: / dims)."""
-    norm = (a - b).abs().sum(dim=-1).mean()
+    norm = (a - b).abs().sum(dim=-1).mean(dim=-1)
     return norm / a.shape[-1] if per_dim else norm
 
 
@@ -77,7 +78,7 @@ def effect_cycle_loss(inverse_mean: torch.Tensor, inverse_std: torch.Tensor, map
     The same function gives L_eff(G, P) with the roles of the domains swapped. The
     KL from the inverse model to the map keeps H mode-covering.
     """
-    kl = gaussian_kl(inverse_mean, inverse_std, map_mean, map_std).mean()
+    kl = gaussian_kl(inverse_mean, inverse_std, map_mean, map_std).mean(dim=-1)
     return kl / inverse_mean.shape[-1] if per_dim else kl
 
 

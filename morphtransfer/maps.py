@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
@@ -113,10 +113,7 @@ class TransferMaps:
               target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], source_normalizer: Normalizer, target_normalizer: Normalizer,
               names: tuple[str | None, str | None] = (None, None), device: str | torch.device = "cpu") -> TransferMaps:
         """Untrained maps of ``config.method``, initialised from ``config.seed``."""
-        (obs, act), (tobs, tact) = source_spaces, target_spaces
-        torch.manual_seed(config.seed)
-        model = get_method(config.method).build(obs.shape[0], act.low, act.high, tobs.shape[0], tact.low, tact.high, config.nets,
-                                                action_prior=config.action_prior).to(device)
+        model = build_model(config, source_spaces, target_spaces, [config.seed]).to(device)
         return cls(model, config, source_spaces, target_spaces, source_normalizer, target_normalizer, names=names)
 
     # ------------------------------------------------------------------ translation
@@ -124,7 +121,7 @@ class TransferMaps:
         """x = G(y) in raw source units (one observation or a batch)."""
         y = (np.asarray(target_obs, dtype=np.float32) - self.target_normalizer.mean) / self.target_normalizer.std
         with torch.no_grad():
-            x = self.model.G(torch.as_tensor(y, device=self.device)).cpu().numpy()
+            x = self.model.G(_member_batch(y, self.device)).cpu().numpy().reshape(y.shape[:-1] + (-1,))
         return (x * self.source_normalizer.std + self.source_normalizer.mean).astype(self.observation_space.dtype)
 
     def translate_action(self, source_obs: np.ndarray, source_action: np.ndarray, generator: torch.Generator | None = None) -> np.ndarray:
@@ -132,9 +129,10 @@ class TransferMaps:
         x = (np.asarray(source_obs, dtype=np.float32) - self.source_normalizer.mean) / self.source_normalizer.std
         a = np.clip(np.asarray(source_action, dtype=np.float32), self.action_space.low, self.action_space.high)
         with torch.no_grad():
-            mean, std = self.model.H(torch.as_tensor(x, device=self.device), torch.as_tensor(a, device=self.device))
+            mean, std = self.model.H(_member_batch(x, self.device), _member_batch(a, self.device))
             u = mean if generator is None else mean + std * torch.randn(mean.shape, generator=generator).to(mean.device)
-        return np.clip(u.cpu().numpy(), self.target_action_space.low, self.target_action_space.high).astype(self.target_action_space.dtype)
+        u = u.cpu().numpy().reshape(x.shape[:-1] + (-1,))
+        return np.clip(u, self.target_action_space.low, self.target_action_space.high).astype(self.target_action_space.dtype)
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | Path) -> Path:
@@ -184,12 +182,29 @@ class TransferMaps:
                          Normalizer(n["source_mean"].numpy(), n["source_std"].numpy()),
                          Normalizer(n["target_mean"].numpy(), n["target_std"].numpy()),
                          names=(source["env_id"], target["env_id"]), device=device)
+        state = payload["state_dict"]
+        if payload["version"] == 1:  # written before the member axis: a layer's weight [out, in] is now [1, out, in]
+            current = maps.model.state_dict()
+            state = {k: (v.unsqueeze(0) if k in current and v.dim() + 1 == current[k].dim() else v) for k, v in state.items()}
         try:
-            maps.model.load_state_dict(payload["state_dict"])
+            maps.model.load_state_dict(state)
         except RuntimeError as exc:
             raise CheckpointError(f"{path}: saved networks do not fit this configuration ({exc})") from exc
         maps.selection = dict(payload.get("selection", {}))
         return maps
+
+
+def _member_batch(values: np.ndarray, device: torch.device) -> torch.Tensor:
+    """``[..., dim]`` as the ``[1, batch, dim]`` a one-member model maps."""
+    return torch.as_tensor(values.reshape(1, -1, values.shape[-1]), device=device)
+
+
+def build_model(config: TransferConfig, source_spaces: tuple[gym.spaces.Box, gym.spaces.Box],
+                target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], seeds: Sequence[int]) -> TransferModel:
+    """The networks of ``config.method`` for these spaces, one member per seed."""
+    (obs, act), (tobs, tact) = source_spaces, target_spaces
+    return get_method(config.method).build(obs.shape[0], act.low, act.high, tobs.shape[0], tact.low, tact.high, config.nets,
+                                           action_prior=config.action_prior, seeds=list(seeds))
 
 
 def check_target_env(env: gym.Env, target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], made_for: str,
@@ -256,56 +271,97 @@ def fit(
 
     Every check that can be made before collecting data is made first: the config's
     values, the method and its action prior against the robots' dims, the spaces.
+    :func:`fit_seeds` trains several seeds at once.
     """
     config = resolve_config(config, method, seed)
+    return fit_seeds(source, target, [config.seed], config=config, policy=policy, init=init, progress=progress, device=device)[0]
+
+
+def fit_seeds(
+    source: DomainLike,
+    target: DomainLike,
+    seeds: Sequence[int],
+    method: str | None = None,
+    config: TransferConfig | str | Path | Mapping[str, Any] | None = None,
+    *,
+    policy: Any = None,
+    init: TransferMaps | None = None,
+    progress: bool = True,
+    device: str = "cpu",
+) -> list[tuple[TransferMaps, FitReport]]:
+    """:func:`fit` for several seeds at once, as one batched set of networks.
+
+    Each seed is a member with what a fit with that seed alone has: its own data
+    (collected with its own seeds from envs; shared where a dataset is given), its own
+    initialisation, sampling and noise streams, and its own selection. The losses are
+    summed over members, so gradients stay separate: a member's maps do not depend on
+    which other seeds ran with it (up to the rounding of batched kernels). Returns one
+    ``(TransferMaps, FitReport)`` per seed, in order; each saves and loads as a
+    single-seed model.
+    """
+    seeds = [int(s) for s in seeds]
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds must be distinct and at least one, got {seeds}")
+    base = resolve_config(config, method)
+    configs = [dataclasses.replace(base, seed=s) for s in seeds]
     src, tgt = as_domain(source, "source"), as_domain(target, "target")
     scoring_env = None
-    if config.selection.criterion == "target-return":
+    if base.selection.criterion == "target-return":
         if policy is None:
             raise ValueError("selection criterion 'target-return' needs fit(policy=...)")
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:
+        if len(seeds) != 1:
+            raise ValueError("init maps start one fit; give one seed")
         _check_init(init, spaces)
     # Built before any data is collected: an unknown method or a prior that does not fit the dims fails here.
-    placeholder = Normalizer(np.zeros(1, np.float32), np.ones(1, np.float32))
-    maps = TransferMaps.build(config, *spaces, placeholder, placeholder, names=(src.name, tgt.name), device=device)
-    if init is not None:
-        maps.model = copy.deepcopy(init.model)  # a copy of the modules themselves: init may hold fixed, hand-made ones
+    # init's modules are copied themselves: they may be fixed, hand-made ones.
+    model = copy.deepcopy(init.model) if init is not None else build_model(base, *spaces, seeds).to(device)
 
-    d = config.data
-    source_seed, target_seed = dataset_seeds(config)
+    d = base.data
     kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)
-    source_data = src.transitions(d.episodes, source_seed, **kw)
-    target_data = tgt.transitions(d.episodes, target_seed, **kw)
-    source_data.check_spaces(*spaces[0], "source")
-    target_data.check_spaces(*spaces[1], "target")
-    if init is not None:  # the init's networks work in the init's normalised units
-        source_data = dataclasses.replace(source_data, normalizer=init.source_normalizer)
-        target_data = dataclasses.replace(target_data, normalizer=init.target_normalizer)
-    maps.source_normalizer, maps.target_normalizer = source_data.normalizer, target_data.normalizer
+    data = []
+    for c in configs:
+        source_seed, target_seed = dataset_seeds(c)
+        source_data, target_data = src.transitions(d.episodes, source_seed, **kw), tgt.transitions(d.episodes, target_seed, **kw)
+        source_data.check_spaces(*spaces[0], "source")
+        target_data.check_spaces(*spaces[1], "target")
+        if init is not None:  # the init's networks work in the init's normalised units
+            source_data = dataclasses.replace(source_data, normalizer=init.source_normalizer)
+            target_data = dataclasses.replace(target_data, normalizer=init.target_normalizer)
+        data.append((source_data, target_data))
 
-    source_train, source_hold = source_data.split(d.holdout_fraction, seed=config.seed)
-    target_train, target_hold = target_data.split(d.holdout_fraction, seed=config.seed + 1)
+    def maps_of(k: int, member: TransferModel) -> TransferMaps:
+        return TransferMaps(member, configs[k], *spaces, data[k][0].normalizer, data[k][1].normalizer, names=(src.name, tgt.name))
+
+    splits = [(s.split(d.holdout_fraction, seed=c.seed), t.split(d.holdout_fraction, seed=c.seed + 1)) for (s, t), c in zip(data, configs)]
     target_return = None
-    if config.selection.criterion == "target-return":
+    if base.selection.criterion == "target-return":
         from morphtransfer.evaluation import evaluate_transfer
         from morphtransfer.wrapper import CrossDomainTransferWrapper
 
-        scored = CrossDomainTransferWrapper(scoring_env, maps)  # the maps being trained, seen by the policy
-        episodes = config.selection.target_return_episodes
+        episodes = base.selection.target_return_episodes
 
-        def target_return(_: TransferModel) -> float:
-            return evaluate_transfer(scored, policy, episodes=episodes, seed=config.eval.seed + 7919, progress=False)["return_mean"]
+        def target_return(k: int, member: TransferModel) -> float:
+            scored = CrossDomainTransferWrapper(scoring_env, maps_of(k, member))  # the maps being trained, seen by the policy
+            return evaluate_transfer(scored, policy, episodes=episodes, seed=base.eval.seed + 7919, progress=False)["return_mean"]
+
+    def members() -> list[TransferMaps]:
+        return [maps_of(k, model if len(seeds) == 1 else model.member(k)) for k in range(len(seeds))]
 
     try:
-        report = fit_maps(maps.model, maps.method, config, source_train, target_train, source_hold, target_hold,
-                          target_return=target_return, progress=progress)
+        reports = fit_maps(model, get_method(base.method), configs, [s[0][0] for s in splits], [s[1][0] for s in splits],
+                           [s[0][1] for s in splits], [s[1][1] for s in splits], target_return=target_return, progress=progress)
     except TrainingDivergedError as exc:
-        exc.maps = maps  # restored to their last finite state
+        restored = members()  # restored to their last finite state
+        exc.maps = restored[0] if len(restored) == 1 else restored
         raise
-    maps.selection = dict(report.selection)
-    return maps, report
+    out = []
+    for maps, report in zip(members(), reports):
+        maps.selection = dict(report.selection)
+        out.append((maps, report))
+    return out
 
 
 def _check_init(init: TransferMaps, spaces: tuple[tuple[gym.spaces.Box, gym.spaces.Box], ...]) -> None:
@@ -316,4 +372,4 @@ def _check_init(init: TransferMaps, spaces: tuple[tuple[gym.spaces.Box, gym.spac
                                f"but the {role} has {given[0].shape[0]}/{given[1].shape[0]}")
 
 
-__all__ = ["CheckpointError", "Domain", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "resolve_config"]
+__all__ = ["CheckpointError", "Domain", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "fit_seeds", "resolve_config"]

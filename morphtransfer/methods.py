@@ -7,7 +7,8 @@ method is one entry in :data:`METHODS` (and, if it needs one, a loss term in
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import copy
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,19 +17,21 @@ from torch import nn
 
 from morphtransfer import losses
 from morphtransfer.config import ActionPriorConfig, LossWeights, NetConfig
-from morphtransfer.nets import ActionMap, Discriminator, InverseDynamics, StateMap
+from morphtransfer.nets import ActionMap, Discriminator, InverseDynamics, MemberLinear, StateMap, stack_members
 
 
 class TransferModel(nn.Module):
     """All networks of a transfer: F, G, H, optionally P, D_X, D_Y and the inverse models.
 
     Shapes are in the normalised state space of each domain; actions are raw (in the
-    action boxes).
+    action boxes). ``members`` independent copies (seeds) share the module: every
+    network maps ``[members, batch, dim]`` (:mod:`morphtransfer.nets`).
     """
 
     def __init__(self, x_dim: int, a_low: np.ndarray, a_high: np.ndarray, y_dim: int, u_low: np.ndarray, u_high: np.ndarray,
-                 nets: NetConfig, symmetric: bool = True, action_prior: ActionPriorConfig | None = None):
+                 nets: NetConfig, symmetric: bool = True, action_prior: ActionPriorConfig | None = None, members: int = 1):
         super().__init__()
+        self.members = members
         a_dim, u_dim = len(a_low), len(u_low)
         self.has_action_prior = action_prior is not None and action_prior.given
         if self.has_action_prior:
@@ -38,14 +41,26 @@ class TransferModel(nn.Module):
             # Not saved in the state dict: they come from the config, which checkpoints hold.
             self.register_buffer("_prior_u_index", torch.as_tensor(action_prior.source_to_target, dtype=torch.long), persistent=False)
             self.register_buffer("_prior_a_index", torch.as_tensor(action_prior.target_to_source, dtype=torch.long), persistent=False)
-        self.F = StateMap(x_dim, y_dim, nets.map_hidden)
-        self.G = StateMap(y_dim, x_dim, nets.map_hidden)
-        self.H = ActionMap(x_dim, a_dim, u_low, u_high, nets.action_map_hidden, nets.min_std, nets.max_std)
-        self.P = ActionMap(y_dim, u_dim, a_low, a_high, nets.action_map_hidden, nets.min_std, nets.max_std) if symmetric else None
-        self.D_X = Discriminator(x_dim, nets.discriminator_hidden)
-        self.D_Y = Discriminator(y_dim, nets.discriminator_hidden)
-        self.inv_X = InverseDynamics(x_dim, a_low, a_high, nets.inverse_hidden, nets.min_std, nets.max_std)
-        self.inv_Y = InverseDynamics(y_dim, u_low, u_high, nets.inverse_hidden, nets.min_std, nets.max_std)
+        k = members
+        self.F = StateMap(x_dim, y_dim, nets.map_hidden, k)
+        self.G = StateMap(y_dim, x_dim, nets.map_hidden, k)
+        self.H = ActionMap(x_dim, a_dim, u_low, u_high, nets.action_map_hidden, nets.min_std, nets.max_std, k)
+        self.P = ActionMap(y_dim, u_dim, a_low, a_high, nets.action_map_hidden, nets.min_std, nets.max_std, k) if symmetric else None
+        self.D_X = Discriminator(x_dim, nets.discriminator_hidden, k)
+        self.D_Y = Discriminator(y_dim, nets.discriminator_hidden, k)
+        self.inv_X = InverseDynamics(x_dim, a_low, a_high, nets.inverse_hidden, nets.min_std, nets.max_std, k)
+        self.inv_Y = InverseDynamics(y_dim, u_low, u_high, nets.inverse_hidden, nets.min_std, nets.max_std, k)
+
+    def member(self, k: int) -> TransferModel:
+        """Member ``k`` alone, as a one-member model (a single-seed model)."""
+        one = copy.deepcopy(self)
+        for layer in one.modules():
+            if isinstance(layer, MemberLinear):
+                for p in ("weight", "bias"):
+                    full = getattr(layer, p)
+                    setattr(layer, p, nn.Parameter(full.data[k : k + 1].clone(), requires_grad=full.requires_grad))
+        one.members = 1
+        return one
 
     def prior_target_action(self, a: torch.Tensor) -> torch.Tensor:
         """H0(a): each target actuator copies its source actuator, rescaled between the boxes."""
@@ -73,7 +88,7 @@ def _copy_actuators(action: torch.Tensor, index: torch.Tensor, from_box: nn.Modu
 
     The boxes are those of the domains' inverse models (their ``low``/``high`` buffers).
     """
-    unit = (action[:, index] - from_box.low[index]) / (from_box.high[index] - from_box.low[index])
+    unit = (action[..., index] - from_box.low[index]) / (from_box.high[index] - from_box.low[index])
     return to_box.low + unit * (to_box.high - to_box.low)
 
 
@@ -85,7 +100,9 @@ def _check_prior(index: list[int], from_dim: int, to_dim: int, name: str, from_r
         raise ValueError(f"action_prior.{name}: indices {bad} are outside the {from_role} action's {from_dim} dims")
 
 
-Batch = dict[str, torch.Tensor]  # keys x, a, x_next (source) and y, u, y_next (target)
+#: keys x, a, x_next (source) and y, u, y_next (target), each ``[members, batch, dim]``; and the
+#: reparameterisation noise of the terms in :data:`NOISE`, as ``"noise:<term>"``
+Batch = dict[str, torch.Tensor]
 
 
 @dataclass(frozen=True)
@@ -107,9 +124,9 @@ class LossOptions:
             return losses.effect_l1_loss(inv_mean, map_mean, per_dim=self.per_dim)
         return losses.effect_cycle_loss(inv_mean, inv_std, map_mean, map_std, per_dim=self.per_dim)
 
-    def effect_prior_loss(self, prior_action, inv_mean, inv_std) -> torch.Tensor:
+    def effect_prior_loss(self, prior_action, inv_mean, inv_std, noise: torch.Tensor | None = None) -> torch.Tensor:
         """The effect term against a fixed prior action (no sampling for a deterministic inverse model)."""
-        noise = torch.zeros_like(inv_mean) if self.deterministic_inverse else None
+        noise = torch.zeros_like(inv_mean) if self.deterministic_inverse else noise
         return losses.effect_prior_loss(prior_action, inv_mean, inv_std, noise=noise, per_dim=self.per_dim)
 
 
@@ -140,12 +157,12 @@ def effect_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
 
 def effect_prior_fh_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L1(T^inv_Y(F(x_t), F(x_t+1)), H0(a_t)) with the fixed action prior H0 (public code's phase 1)."""
-    return o.effect_prior_loss(m.prior_target_action(b["a"]), *m.inv_Y(m.F(b["x"]), m.F(b["x_next"])))
+    return o.effect_prior_loss(m.prior_target_action(b["a"]), *m.inv_Y(m.F(b["x"]), m.F(b["x_next"])), b.get("noise:effect_prior_FH"))
 
 
 def effect_prior_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
     """L1(T^inv_X(G(y_t), G(y_t+1)), P0(u_t)) with the fixed action prior P0."""
-    return o.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])))
+    return o.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])), b.get("noise:effect_prior_GP"))
 
 
 #: term name -> (function, name of its weight in :class:`LossWeights`)
@@ -157,6 +174,12 @@ LOSS_TERMS: dict[str, tuple[LossTerm, str]] = {
     "effect_prior_FH": (effect_prior_fh_term, "effect"),
     "effect_prior_GP": (effect_prior_gp_term, "effect"),
 }
+
+
+#: Terms that sample (the reparameterised inverse-model reading, unless it is deterministic),
+#: and the domain whose action dims their noise has: the loop draws it from each member's
+#: own generator, so that a member's run does not depend on the others.
+NOISE: dict[str, str] = {"effect_prior_FH": "target", "effect_prior_GP": "source"}
 
 
 def discriminator_loss(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
@@ -203,12 +226,27 @@ class Method:
     needs_action_prior: bool = False
 
     def build(self, x_dim: int, a_low, a_high, y_dim: int, u_low, u_high, nets: NetConfig,
-              action_prior: ActionPriorConfig | None = None) -> TransferModel:
+              action_prior: ActionPriorConfig | None = None, seeds: Sequence[int] | None = None) -> TransferModel:
+        """The networks, one member per seed in ``seeds``, each initialised as a fit with that seed alone would be.
+
+        ``seeds=None``: one member, initialised from torch's current random state.
+        """
         if self.needs_action_prior and (action_prior is None or not action_prior.given):
             raise ValueError(f"method {self.name!r} needs an action prior: set action_prior.source_to_target and "
                              "action_prior.target_to_source in the pair's config")
         prior = action_prior if self.needs_action_prior else None
-        return TransferModel(x_dim, a_low, a_high, y_dim, u_low, u_high, nets, symmetric=self.symmetric, action_prior=prior)
+
+        def make(members: int = 1) -> TransferModel:
+            return TransferModel(x_dim, a_low, a_high, y_dim, u_low, u_high, nets, symmetric=self.symmetric, action_prior=prior,
+                                 members=members)
+
+        if seeds is None:
+            return make()
+        members = []
+        for seed in seeds:
+            torch.manual_seed(seed)
+            members.append(make())
+        return members[0] if len(members) == 1 else stack_members(members, make(len(members)))  # type: ignore[return-value]
 
 
 # lambda2 = 0: adversarial + state cycle (Eq. 4-6) train G and F.

@@ -3,6 +3,11 @@
 State maps work in normalised state space (see :class:`morphtransfer.data.Normalizer`);
 action maps and inverse-dynamics models output a diagonal Gaussian whose mean lies
 inside the action box of their domain.
+
+Every network holds ``members`` independent copies of its weights (a leading member
+axis) and maps inputs ``[members, batch, dim]``: K seeds train as one set of batched
+ops (``torch.baddbmm``), which costs little more than one on small MLPs, where the
+cost is per-op overhead. With one member a layer is exactly ``nn.Linear``.
 """
 
 from __future__ import annotations
@@ -15,23 +20,62 @@ from torch import nn
 from torch.nn import functional as F_
 
 
-def mlp(in_dim: int, out_dim: int, hidden: Sequence[int], activation: type[nn.Module] = nn.ReLU) -> nn.Sequential:
-    """A plain multilayer perceptron."""
+class MemberLinear(nn.Module):
+    """``members`` independent ``nn.Linear`` layers applied to ``[members, batch, in]``.
+
+    Each member is initialised as ``nn.Linear`` would be, in member order, so that a
+    one-member layer built under a seed equals ``nn.Linear`` built under it.
+    """
+
+    def __init__(self, in_features: int, out_features: int, members: int = 1):
+        super().__init__()
+        layers = [nn.Linear(in_features, out_features) for _ in range(members)]
+        self.weight = nn.Parameter(torch.stack([layer.weight.detach() for layer in layers]))
+        self.bias = nn.Parameter(torch.stack([layer.bias.detach() for layer in layers]))
+
+    @property
+    def members(self) -> int:
+        return self.weight.shape[0]
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if self.members == 1:  # the plain kernel: a single-seed fit computes what nn.Linear computes
+            return F_.linear(x[0], self.weight[0], self.bias[0]).unsqueeze(0)
+        return torch.baddbmm(self.bias.unsqueeze(1), x, self.weight.transpose(1, 2))
+
+
+def mlp(in_dim: int, out_dim: int, hidden: Sequence[int], activation: type[nn.Module] = nn.ReLU, members: int = 1) -> nn.Sequential:
+    """A multilayer perceptron with ``members`` independent sets of weights."""
     layers: list[nn.Module] = []
     last = in_dim
     for width in hidden:
-        layers += [nn.Linear(last, width), activation()]
+        layers += [MemberLinear(last, width, members), activation()]
         last = width
-    layers.append(nn.Linear(last, out_dim))
+    layers.append(MemberLinear(last, out_dim, members))
     return nn.Sequential(*layers)
+
+
+def stack_members(models: Sequence[nn.Module], into: nn.Module) -> nn.Module:
+    """Fill ``into`` (built with ``len(models)`` members) with the one-member ``models``' weights, in order."""
+    for name, layer in into.named_modules():
+        if isinstance(layer, MemberLinear):
+            parts = [m.get_submodule(name) for m in models]
+            layer.weight.data = torch.cat([p.weight.data for p in parts])
+            layer.bias.data = torch.cat([p.bias.data for p in parts])
+    return into
+
+
+def member_state(state: dict[str, torch.Tensor], model: nn.Module, k: int) -> dict[str, torch.Tensor]:
+    """Member ``k``'s part of a state dict of ``model``: the state dict of a one-member model."""
+    per_member = {f"{name}.{p}" for name, layer in model.named_modules() if isinstance(layer, MemberLinear) for p in ("weight", "bias")}
+    return {key: (value[k : k + 1].clone() if key in per_member else value.clone()) for key, value in state.items()}
 
 
 class StateMap(nn.Module):
     """A state map between domains (F: X -> Y or G: Y -> X), normalised in and out."""
 
-    def __init__(self, in_dim: int, out_dim: int, hidden: Sequence[int]):
+    def __init__(self, in_dim: int, out_dim: int, hidden: Sequence[int], members: int = 1):
         super().__init__()
-        self.net = mlp(in_dim, out_dim, hidden)
+        self.net = mlp(in_dim, out_dim, hidden, members=members)
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
         return self.net(state)
@@ -40,9 +84,9 @@ class StateMap(nn.Module):
 class Discriminator(nn.Module):
     """D_X or D_Y: a logit saying "this state is real" (Eq. 4-5)."""
 
-    def __init__(self, state_dim: int, hidden: Sequence[int]):
+    def __init__(self, state_dim: int, hidden: Sequence[int], members: int = 1):
         super().__init__()
-        self.net = mlp(state_dim, 1, hidden, activation=lambda: nn.LeakyReLU(0.2))
+        self.net = mlp(state_dim, 1, hidden, activation=lambda: nn.LeakyReLU(0.2), members=members)
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
         return self.net(state).squeeze(-1)
@@ -56,10 +100,11 @@ class GaussianHead(nn.Module):
     distribution is scaled like the actions it describes.
     """
 
-    def __init__(self, in_dim: int, low: np.ndarray, high: np.ndarray, hidden: Sequence[int], min_std: float, max_std: float):
+    def __init__(self, in_dim: int, low: np.ndarray, high: np.ndarray, hidden: Sequence[int], min_std: float, max_std: float,
+                 members: int = 1):
         super().__init__()
         out_dim = len(low)
-        self.net = mlp(in_dim, 2 * out_dim, hidden)
+        self.net = mlp(in_dim, 2 * out_dim, hidden, members=members)
         self.register_buffer("low", torch.as_tensor(low, dtype=torch.float32))
         self.register_buffer("high", torch.as_tensor(high, dtype=torch.float32))
         self.min_std, self.max_std = float(min_std), float(max_std)
@@ -75,8 +120,9 @@ class GaussianHead(nn.Module):
 class ActionMap(GaussianHead):
     """H: (x, a) -> u or P: (y, u) -> a, a Gaussian over the other domain's actions."""
 
-    def __init__(self, state_dim: int, action_dim: int, low: np.ndarray, high: np.ndarray, hidden: Sequence[int], min_std: float, max_std: float):
-        super().__init__(state_dim + action_dim, low, high, hidden, min_std, max_std)
+    def __init__(self, state_dim: int, action_dim: int, low: np.ndarray, high: np.ndarray, hidden: Sequence[int], min_std: float, max_std: float,
+                 members: int = 1):
+        super().__init__(state_dim + action_dim, low, high, hidden, min_std, max_std, members)
 
     def forward(self, state: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # type: ignore[override]
         return super().forward(torch.cat([state, action], dim=-1))
@@ -85,8 +131,9 @@ class ActionMap(GaussianHead):
 class InverseDynamics(GaussianHead):
     """T^inv(s_t, s_{t+1}): a Gaussian over the action that led from s_t to s_{t+1}."""
 
-    def __init__(self, state_dim: int, low: np.ndarray, high: np.ndarray, hidden: Sequence[int], min_std: float, max_std: float):
-        super().__init__(2 * state_dim, low, high, hidden, min_std, max_std)
+    def __init__(self, state_dim: int, low: np.ndarray, high: np.ndarray, hidden: Sequence[int], min_std: float, max_std: float,
+                 members: int = 1):
+        super().__init__(2 * state_dim, low, high, hidden, min_std, max_std, members)
 
     def forward(self, state: torch.Tensor, next_state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # type: ignore[override]
         return super().forward(torch.cat([state, next_state], dim=-1))

@@ -1,5 +1,12 @@
 """The one training loop every method runs: inverse dynamics, then Algorithm 2.
 
+K seeds (members) train at once: the networks carry a leading member axis
+(:mod:`morphtransfer.nets`), each member has its own data, initialisation, sampling
+stream and noise stream, and the loss is the sum of the members' losses, so each
+member's gradients are its own (Adam is elementwise: a member's updates are what they
+would be alone). A member's run therefore does not depend on which others ran with it,
+up to the rounding of batched kernels.
+
 The hot loop never calls ``.item()``: losses are stacked as tensors and read once
 every ``log_every`` steps, which is also when non-finite losses are caught.
 """
@@ -9,7 +16,7 @@ from __future__ import annotations
 import copy
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import torch
@@ -18,8 +25,8 @@ from tqdm.auto import tqdm
 from morphtransfer import losses
 from morphtransfer.config import InverseDynamicsConfig, TransferConfig
 from morphtransfer.data import DatasetError, Transitions
-from morphtransfer.methods import LOSS_TERMS, Batch, LossOptions, Method, TransferModel, discriminator_loss, weighted_loss
-from morphtransfer.nets import InverseDynamics
+from morphtransfer.methods import LOSS_TERMS, NOISE, Batch, LossOptions, Method, TransferModel, discriminator_loss, weighted_loss
+from morphtransfer.nets import InverseDynamics, MemberLinear
 
 #: Held-out transitions used by the unpaired selection criterion (a fixed subset).
 MAX_HOLDOUT = 20_000
@@ -36,7 +43,7 @@ class TrainingDivergedError(RuntimeError):
 
 @dataclass
 class FitReport:
-    """What a fit did: logged losses, selection, throughput."""
+    """What a fit did for one member (seed): logged losses, selection, throughput."""
 
     history: list[dict] = field(default_factory=list)
     selection: dict = field(default_factory=dict)
@@ -44,14 +51,29 @@ class FitReport:
     inverse_dynamics: dict = field(default_factory=dict)
 
 
-def _sampler(tensors: dict[str, torch.Tensor], batch_size: int, generator: torch.Generator) -> Callable[[], dict[str, torch.Tensor]]:
-    n = next(iter(tensors.values())).shape[0]
+class MemberSampler:
+    """Batches ``[members, batch, dim]``: member k's rows drawn from its own data with its own generator."""
 
-    def sample() -> dict[str, torch.Tensor]:
-        idx = torch.randint(0, n, (batch_size,), generator=generator)
-        return {k: v[idx] for k, v in tensors.items()}
+    def __init__(self, tensors: Sequence[dict[str, torch.Tensor]], batch_size: int, generators: Sequence[torch.Generator]):
+        self.sizes = [next(iter(t.values())).shape[0] for t in tensors]
+        n = max(self.sizes)
+        # One padded tensor per key: a batch is one gather; the padding is never drawn.
+        self.data = {key: torch.stack([torch.cat([t[key], t[key].new_zeros((n - len(t[key]), *t[key].shape[1:]))]) for t in tensors])
+                     for key in tensors[0]}
+        self.rows = torch.arange(len(tensors)).unsqueeze(1)
+        self.batch_size, self.generators = batch_size, generators
 
-    return sample
+    def indices(self) -> torch.Tensor:
+        return torch.stack([torch.randint(0, n, (self.batch_size,), generator=g) for n, g in zip(self.sizes, self.generators)])
+
+    def __call__(self) -> dict[str, torch.Tensor]:
+        idx = self.indices()
+        return {key: value[self.rows, idx] for key, value in self.data.items()}
+
+
+def _noise(shape: tuple[int, ...], generators: Sequence[torch.Generator]) -> torch.Tensor:
+    """Standard normal noise ``[members, *shape]``, member k's from its own generator."""
+    return torch.stack([torch.randn(shape, generator=g) for g in generators])
 
 
 def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, torch.Tensor], dict[str, torch.Tensor]]:
@@ -66,48 +88,53 @@ def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, 
 
 
 def train_inverse_dynamics(
-    model: InverseDynamics, data: dict[str, torch.Tensor], cfg: InverseDynamicsConfig, seed: int, name: str, progress: bool = True,
-    log_every: int = 500, deterministic: bool = False,
-) -> dict:
+    model: InverseDynamics, data: Sequence[dict[str, torch.Tensor]], cfg: InverseDynamicsConfig, seeds: Sequence[int], name: str,
+    noise: Sequence[torch.Generator] | None = None, progress: bool = True, log_every: int = 500,
+) -> list[dict]:
     """Fit T^inv with the reparameterised L1 objective (Eq. 8-9), then freeze it.
 
-    ``deterministic``: L1 on the mean alone (the public code's inverse model; its std is unused).
+    Member k samples its data (keys x, a, x_next) with a generator seeded ``seeds[k]``
+    and its noise from ``noise[k]``; ``noise=None`` trains on the mean alone (the
+    public code's deterministic inverse model; its std is unused). Returns each
+    member's history and throughput.
     """
-    generator = torch.Generator().manual_seed(seed)
-    sample = _sampler(data, cfg.batch_size, generator)
+    sample = MemberSampler(data, cfg.batch_size, [torch.Generator().manual_seed(s) for s in seeds])
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     milestones = [int(f * cfg.steps) for f in cfg.lr_halve_at]
     schedule = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=milestones, gamma=0.5)
     bar = tqdm(range(cfg.steps), desc=f"inverse dynamics {name}", disable=not progress, dynamic_ncols=True)
     pending: list[torch.Tensor] = []
-    history = []
+    history: list[list[dict]] = [[] for _ in seeds]
+    action_dim = len(model.low)
     start = time.perf_counter()
     for step in bar:
         b = sample()
         mean, std = model(b["x"], b["x_next"])
-        loss = losses.inverse_dynamics_loss(b["a"], mean, std, noise=torch.zeros_like(mean) if deterministic else None)
+        eps = torch.zeros_like(mean) if noise is None else _noise((cfg.batch_size, action_dim), noise)
+        loss = losses.inverse_dynamics_loss(b["a"], mean, std, noise=eps)  # one value per member
         opt.zero_grad(set_to_none=True)
-        loss.backward()
+        loss.sum().backward()
         opt.step()
         schedule.step()
         pending.append(loss.detach())
         if (step + 1) % log_every == 0 or step + 1 == cfg.steps:
-            value = torch.stack(pending).mean().item()
+            values = torch.stack(pending).mean(dim=0).tolist()
             pending.clear()
-            if not math.isfinite(value):
-                raise TrainingDivergedError(f"inverse dynamics {name}: loss became {value} at step {step + 1}")
-            history.append({"step": step + 1, "loss": value})
-            bar.set_postfix(loss=f"{value:.3f}")
+            for k, value in enumerate(values):
+                if not math.isfinite(value):
+                    raise TrainingDivergedError(f"inverse dynamics {name}: loss of seed {seeds[k]} became {value} at step {step + 1}")
+                history[k].append({"step": step + 1, "loss": value})
+            bar.set_postfix(loss=" ".join(f"{v:.3f}" for v in values))
     elapsed = time.perf_counter() - start
     model.freeze()
     rate = cfg.steps / max(elapsed, 1e-9)
     if progress:
-        print(f"inverse dynamics {name}: {rate:.0f} grad steps/s, {rate * cfg.batch_size:.0f} transitions/s")
-    return {"history": history, "grad_steps_per_s": rate}
+        print(f"inverse dynamics {name}: {rate:.0f} grad steps/s, {rate * cfg.batch_size * len(seeds):.0f} transitions/s")
+    return [{"history": h, "grad_steps_per_s": rate, "members": len(seeds)} for h in history]
 
 
 def unpaired_criterion(model: TransferModel, method: Method, batch: Batch, options: LossOptions) -> float:
-    """Reward-free selection score (lower is better): held-out cycle + effect losses."""
+    """Reward-free selection score of a one-member model (lower is better): held-out cycle + effect losses."""
     was_training = model.training
     model.eval()
     with torch.no_grad():
@@ -116,85 +143,118 @@ def unpaired_criterion(model: TransferModel, method: Method, batch: Batch, optio
     return float(score)
 
 
+def _member_rows(model: TransferModel) -> list[str]:
+    """State-dict keys whose first axis is the member."""
+    return [f"{name}.{p}" for name, layer in model.named_modules() if isinstance(layer, MemberLinear) for p in ("weight", "bias")]
+
+
 def fit_maps(
     model: TransferModel,
     method: Method,
-    config: TransferConfig,
-    source: Transitions,
-    target: Transitions,
-    source_holdout: Transitions | None = None,
-    target_holdout: Transitions | None = None,
-    target_return: Callable[[TransferModel], float] | None = None,
+    configs: Sequence[TransferConfig],
+    sources: Sequence[Transitions],
+    targets: Sequence[Transitions],
+    source_holdouts: Sequence[Transitions] | None = None,
+    target_holdouts: Sequence[Transitions] | None = None,
+    target_return: Callable[[int, TransferModel], float] | None = None,
     progress: bool = True,
-) -> FitReport:
-    """Train the inverse-dynamics models, then the maps with ``method``'s phases.
+) -> list[FitReport]:
+    """Train the inverse-dynamics models, then the maps with ``method``'s phases, for every member.
 
     Args:
-        model: the networks (freshly built).
+        model: the networks (freshly built), one member per config.
         method: which terms each phase uses.
-        config: the run's configuration.
-        source, target: training data of each domain.
-        source_holdout, target_holdout: held-out data for the unpaired criterion.
-        target_return: ``model -> mean return`` of the transferred policy, needed only
-            for ``selection.criterion == "target-return"`` (an oracle: uses rewards).
+        configs: the members' configurations; they differ in ``seed`` alone.
+        sources, targets: each member's training data of each domain.
+        source_holdouts, target_holdouts: each member's held-out data for the unpaired criterion.
+        target_return: ``(member, one-member model) -> mean return`` of the transferred
+            policy, needed only for ``selection.criterion == "target-return"`` (an oracle: uses rewards).
         progress: show progress bars and print throughput.
 
     Returns:
-        A :class:`FitReport`; ``model`` ends holding the selected parameters.
+        One :class:`FitReport` per member; ``model`` ends holding each member's selected parameters.
     """
+    config = configs[0]
+    if any(c.seed == config.seed for c in configs[1:]) or any(
+            {**c.__dict__, "seed": 0} != {**config.__dict__, "seed": 0} for c in configs[1:]):
+        raise ValueError("members of one fit must differ in their seed, and in nothing else")
+    if model.members != len(configs):
+        raise ValueError(f"the model has {model.members} members but {len(configs)} configs were given")
+    seeds = [c.seed for c in configs]
     train, selection = config.train, config.selection
     # Choice fields were checked when the config was built (morphtransfer.config); these depend on the call.
     if selection.criterion == "target-return" and target_return is None:
         raise ValueError("selection criterion 'target-return' needs a source policy and the target env")
-    if selection.criterion == "unpaired" and (source_holdout is None or target_holdout is None or not len(source_holdout) or not len(target_holdout)):
+    holdouts_given = source_holdouts is not None and target_holdouts is not None and all(map(len, [*source_holdouts, *target_holdouts]))
+    if selection.criterion == "unpaired" and not holdouts_given:
         raise ValueError("selection criterion 'unpaired' needs held-out data (data.holdout_fraction > 0)")
     if train.threads:
         torch.set_num_threads(train.threads)
-    torch.manual_seed(config.seed)
-    report = FitReport()
-    sx, ty = domain_tensors(source, target)
+    reports = [FitReport() for _ in configs]
+    tensors = [domain_tensors(s, t) for s, t in zip(sources, targets)]
+    sx, ty = [t[0] for t in tensors], [t[1] for t in tensors]
 
     options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean", effect=train.effect_loss)
-    deterministic = options.deterministic_inverse
-    report.inverse_dynamics["source"] = train_inverse_dynamics(
-        model.inv_X, sx, config.inverse_dynamics, config.seed, "source", progress, deterministic=deterministic)
-    report.inverse_dynamics["target"] = train_inverse_dynamics(
-        model.inv_Y, {"x": ty["y"], "a": ty["u"], "x_next": ty["y_next"]}, config.inverse_dynamics, config.seed + 1, "target", progress,
-        deterministic=deterministic,
-    )
+    # Each member's noise stream: what torch's global stream would be after torch.manual_seed(seed).
+    noise = [torch.Generator().manual_seed(s) for s in seeds]
+    inverse_noise = None if options.deterministic_inverse else noise
+    for k, r in enumerate(train_inverse_dynamics(model.inv_X, sx, config.inverse_dynamics, seeds, "source", inverse_noise, progress)):
+        reports[k].inverse_dynamics["source"] = r
+    target_data = [{"x": t["y"], "a": t["u"], "x_next": t["y_next"]} for t in ty]
+    for k, r in enumerate(train_inverse_dynamics(model.inv_Y, target_data, config.inverse_dynamics, [s + 1 for s in seeds], "target",
+                                                 inverse_noise, progress)):
+        reports[k].inverse_dynamics["target"] = r
 
-    holdout: Batch | None = None
-    if source_holdout is not None and target_holdout is not None and len(source_holdout) and len(target_holdout):
-        hx, hy = domain_tensors(source_holdout, target_holdout)
-        n = min(len(source_holdout), len(target_holdout), MAX_HOLDOUT)
-        holdout = {**{k: v[:n] for k, v in hx.items()}, **{k: v[:n] for k, v in hy.items()}}
+    holdouts: list[Batch] = []
+    if holdouts_given:
+        assert source_holdouts is not None and target_holdouts is not None
+        for sh, th in zip(source_holdouts, target_holdouts):
+            hx, hy = domain_tensors(sh, th)
+            n = min(len(sh), len(th), MAX_HOLDOUT)
+            holdouts.append({k: v[:n].unsqueeze(0) for k, v in {**hx, **hy}.items()})
 
-    generator = torch.Generator().manual_seed(config.seed + 2)
-    sample_x = _sampler(sx, train.batch_size, generator)
-    sample_y = _sampler(ty, train.batch_size, generator)
+    generators = [torch.Generator().manual_seed(s + 2) for s in seeds]
+    sample_x = MemberSampler(sx, train.batch_size, generators)
+    sample_y = MemberSampler(ty, train.batch_size, generators)
     opt_maps = torch.optim.Adam(
         [{"params": model.state_map_parameters()}, {"params": model.action_map_parameters()}],
         lr=train.lr_maps, betas=tuple(train.adam_betas),
     )
     opt_disc = torch.optim.Adam(model.discriminator_parameters(), lr=train.lr_discriminators, betas=tuple(train.adam_betas))
+    action_dims = {"source": len(model.inv_X.low), "target": len(model.inv_Y.low)}
 
-    best_state, best_score, best_at = None, math.inf, None
+    rows = _member_rows(model)
+    best_state = copy.deepcopy(model.state_dict())
+    best = [{"score": math.inf, "at": None} for _ in seeds]
     last_good = copy.deepcopy(model.state_dict())
     global_step = 0
 
+    def member_noise(terms: Sequence[str], rows: int, k: int | None = None) -> Batch:
+        """The sampling terms' noise for ``rows`` transitions, drawn in term order (from member k's generator alone, if given)."""
+        if options.deterministic_inverse:
+            return {}
+        gens = noise if k is None else [noise[k]]
+        return {f"noise:{t}": _noise((rows, action_dims[NOISE[t]]), gens) for t in terms if t in NOISE}
+
     def consider(where: str) -> None:
-        nonlocal best_state, best_score, best_at
-        if selection.criterion == "unpaired":
-            assert holdout is not None
-            score = unpaired_criterion(model, method, holdout, options)
-        elif selection.criterion == "target-return":
-            assert target_return is not None
-            score = -float(target_return(model))
-        else:
-            score = -float(global_step)  # "last": the latest is always the best
-        report.history.append({"step": global_step, "where": where, "selection_score": score})
-        if score < best_score:
-            best_state, best_score, best_at = copy.deepcopy(model.state_dict()), score, {"step": global_step, "where": where}
+        state = None
+        for k in range(len(seeds)):
+            member = model if len(seeds) == 1 else model.member(k)
+            if selection.criterion == "unpaired":
+                h = holdouts[k]
+                batch = {**h, **member_noise(method.selection_terms, h["x"].shape[1], k)}
+                score = unpaired_criterion(member, method, batch, options)
+            elif selection.criterion == "target-return":
+                assert target_return is not None
+                score = -float(target_return(k, member))
+            else:
+                score = -float(global_step)  # "last": the latest is always the best
+            reports[k].history.append({"step": global_step, "where": where, "selection_score": score})
+            if score < best[k]["score"]:
+                best[k] = {"score": score, "at": {"step": global_step, "where": where}}
+                state = state or model.state_dict()
+                for key in rows:  # the other entries (action boxes, prior indices) never change
+                    best_state[key][k] = state[key][k]
 
     for iteration in range(train.iterations):
         for phase_index, phase in enumerate(method.phases):
@@ -213,44 +273,51 @@ def fit_maps(
                 if phase.adversarial:
                     d_loss = discriminator_loss(model, batch, options)
                     opt_disc.zero_grad(set_to_none=True)
-                    d_loss.backward()
+                    d_loss.sum().backward()
                     opt_disc.step()
+                batch.update(member_noise(phase.terms, train.batch_size))
                 loss, parts = weighted_loss(phase, model, batch, train.weights, options)
                 opt_maps.zero_grad(set_to_none=True)
-                loss.backward()
+                loss.sum().backward()
                 opt_maps.step()
-                pending.append(torch.stack([loss.detach(), *(p.detach() for p in parts.values())]))
+                pending.append(torch.stack([loss.detach(), *(p.detach() for p in parts.values())]))  # [terms + 1, members]
                 global_step += 1
                 last = step + 1 == steps
                 if (step + 1) % train.log_every == 0 or last:
-                    values = torch.stack(pending).mean(dim=0).tolist()  # the one host sync per log period
+                    values = torch.stack(pending).mean(dim=0)  # the one host sync per log period
                     bar.update(len(pending))
                     pending.clear()
-                    if not all(math.isfinite(v) for v in values):
+                    names = ["total", *parts]
+                    if not torch.isfinite(values).all():
                         model.load_state_dict(last_good)
+                        bad = [seeds[k] for k in range(len(seeds)) if not torch.isfinite(values[:, k]).all()]
                         raise TrainingDivergedError(
-                            f"non-finite loss {dict(zip(['total', *parts], values))} at {label}, step {step + 1}; "
+                            f"non-finite loss {dict(zip(names, values[:, 0].tolist()))} at {label}, step {step + 1}, seed(s) {bad}; "
                             "the maps were restored to their last finite state and nothing saved was touched"
                         )
                     last_good = copy.deepcopy(model.state_dict())
-                    record = {"step": global_step, "iteration": iteration + 1, "phase": phase.name, "total": values[0]}
-                    record.update(dict(zip(parts, values[1:])))
-                    report.history.append(record)
-                    bar.set_postfix({k: f"{v:.3g}" for k, v in zip(["loss", *parts], values)})
+                    for k, member_values in enumerate(values.T.tolist()):
+                        record = {"step": global_step, "iteration": iteration + 1, "phase": phase.name}
+                        record.update(dict(zip(names, member_values)))
+                        reports[k].history.append(record)
+                    bar.set_postfix({n: f"{v:.3g}" for n, v in zip(names, values[:, 0].tolist())})
                 if selects and ((step + 1) % train.select_every == 0 or last):
                     consider(label)
             bar.close()
             elapsed = time.perf_counter() - start
             rate = steps / max(elapsed, 1e-9)
-            throughput = {"phase": label, "grad_steps_per_s": rate, "transitions_per_s": rate * train.batch_size * 2}
-            report.throughput.append(throughput)
+            throughput = {"phase": label, "grad_steps_per_s": rate, "transitions_per_s": rate * train.batch_size * 2 * len(seeds),
+                          "members": len(seeds)}
+            for report in reports:
+                report.throughput.append(dict(throughput))
             if progress:
-                print(f"{label}: {rate:.0f} grad steps/s, {throughput['transitions_per_s']:.0f} transitions/s")
+                print(f"{label}: {rate:.0f} grad steps/s, {throughput['transitions_per_s']:.0f} transitions/s ({len(seeds)} seed(s))")
 
-    if best_state is not None and selection.criterion != "last":
+    if selection.criterion != "last" and any(b["at"] is not None for b in best):
         model.load_state_dict(best_state)
-    report.selection = {"criterion": selection.criterion, "uses_target_reward": selection.criterion == "target-return",
-                        "best_score": best_score, "chosen": best_at}
-    if selection.criterion == "target-return":
-        report.selection["best_target_return"] = -best_score  # scores are negated returns
-    return report
+    for k, report in enumerate(reports):
+        report.selection = {"criterion": selection.criterion, "uses_target_reward": selection.criterion == "target-return",
+                            "best_score": best[k]["score"], "chosen": best[k]["at"], "seed": seeds[k]}
+        if selection.criterion == "target-return":
+            report.selection["best_target_return"] = -best[k]["score"]  # scores are negated returns
+    return reports

@@ -20,8 +20,8 @@ def test_inverse_dynamics_recovers_the_true_actions(fitted, synthetic_data):
     _, target = synthetic_data
     y, u, y_next = (torch.as_tensor(a) for a in target.as_tensors().values())
     with torch.no_grad():
-        mean, _ = fitted.maps.model.inv_Y(y, y_next)
-    err = (mean - u).abs().mean(dim=0).numpy()
+        mean, _ = fitted.maps.model.inv_Y(y[None], y_next[None])  # [members = 1, batch, dim]
+    err = (mean[0] - u).abs().mean(dim=0).numpy()
     half_range = gym.make(TARGET_ID).action_space.high
     assert np.all(err < 0.25 * half_range), err  # predicting 0 errs 0.5 * half_range on average
     assert not any(p.requires_grad for p in fitted.maps.model.inv_Y.parameters())  # frozen

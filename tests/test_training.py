@@ -19,9 +19,10 @@ def test_deterministic_inverse_model_never_trains_its_std(synthetic_data):
     cfg = InverseDynamicsConfig(steps=50, batch_size=64)
     for deterministic in (True, False):
         model = InverseDynamics(4, -np.ones(2), np.ones(2), [32], 0.01, 1.0)
-        std_rows = model.net[-1].weight[2:].clone()  # the last layer's outputs 2:4 are the std
-        train_inverse_dynamics(model, data, cfg, seed=0, name="x", progress=False, deterministic=deterministic)
-        assert torch.equal(model.net[-1].weight[2:], std_rows) == deterministic
+        std_rows = model.net[-1].weight[0, 2:].clone()  # the last layer's outputs 2:4 are the std
+        noise = None if deterministic else [torch.Generator().manual_seed(0)]
+        train_inverse_dynamics(model, [data], cfg, seeds=[0], name="x", noise=noise, progress=False)
+        assert torch.equal(model.net[-1].weight[0, 2:], std_rows) == deterministic
 
 
 @pytest.mark.parametrize("method", ["ecc", "ecc-prior"])
@@ -32,7 +33,7 @@ def test_l1_effect_loss_uses_deterministic_inverse_models(synthetic_data, method
     maps, report = fit(source, target, config=config, progress=False)
     pairs = ((untrained.inv_X, maps.model.inv_X), (untrained.inv_Y, maps.model.inv_Y))
     # the rows of the last layer that give the std never change
-    assert all(torch.equal(a.net[-1].weight[len(a.low):], b.net[-1].weight[len(b.low):]) for a, b in pairs)
+    assert all(torch.equal(a.net[-1].weight[:, len(a.low):], b.net[-1].weight[:, len(b.low):]) for a, b in pairs)
     assert not all(torch.equal(a.net[-1].weight, b.net[-1].weight) for a, b in pairs)  # the means did train
     effects = [h["effect_FH"] for h in report.history if "effect_FH" in h]
     assert effects and all(0 <= e < float("inf") for e in effects)
