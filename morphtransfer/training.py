@@ -82,8 +82,9 @@ def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, 
         for name in ("obs", "actions", "next_obs"):
             if not torch.isfinite(torch.as_tensor(getattr(data, name))).all():
                 raise DatasetError(f"{role} data has NaN or infinite values in {name!r}")
-    sx = source.as_tensors()
-    ty = target.as_tensors()
+    dtype = torch.get_default_dtype()  # float32 unless a caller (a test of rounding) asks for more
+    sx = {k: v.to(dtype) for k, v in source.as_tensors().items()}
+    ty = {k: v.to(dtype) for k, v in target.as_tensors().items()}
     return sx, {"y": ty["x"], "u": ty["a"], "y_next": ty["x_next"]}
 
 
