@@ -136,21 +136,34 @@ def _collect(pair: morphtransfer_envs.Pair, config: TransferConfig, folder: Path
 
 def cmd_collect(args: argparse.Namespace) -> int:
     pair = _pair(args)
-    _collect(pair, _config(args, pair), Path(args.out), args.format)
+    config = _config(args, pair)
+    seeds = _seeds(args, config)
+    for c in _member_configs(config, seeds):  # with --seeds, each seed's data in <out>/seed<S>
+        _collect(pair, c, Path(args.out) if seeds is None else Path(args.out) / f"seed{c.seed}", args.format)
     return 0
 
 
-def _fit(pair: morphtransfer_envs.Pair, config: TransferConfig, source, target, out: Path, policy=None):
-    from morphtransfer.domains import as_domain, with_env
-    from morphtransfer.maps import fit
+def parse_seeds(text: str) -> list[int]:
+    """``"0-4"`` -> [0, 1, 2, 3, 4]; ``"0,2,5-6"`` -> [0, 2, 5, 6]."""
+    seeds: list[int] = []
+    try:
+        for part in text.split(","):
+            low, _, high = part.strip().partition("-")
+            seeds += list(range(int(low), int(high) + 1)) if high else [int(low)]
+    except ValueError:
+        raise ValueError(f"--seeds {text!r}: expected seeds like 0-4 or 0,2,5") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"--seeds {text!r}: seeds must be distinct")
+    return seeds
 
-    target_domain = with_env(as_domain(target, "target"), as_domain(pair.target_id, "target").env)
-    start = time.time()
-    maps, report = fit(source, target_domain, config=config, policy=policy)
-    seconds = time.time() - start
-    maps.save(out)
-    print(f"wrote {out} (fit in {seconds:.0f} s; selection: {report.selection})")
-    return maps, report, seconds
+
+def _seeds(args: argparse.Namespace, config: TransferConfig) -> list[int] | None:
+    """The seeds of a K-seed run (``--seeds``), or ``None`` for one run with the config's seed."""
+    if not getattr(args, "seeds", None):
+        return None
+    if getattr(args, "seed", None) is not None:
+        raise ValueError("give --seed or --seeds, not both")
+    return parse_seeds(args.seeds)
 
 
 def _policy(pair: morphtransfer_envs.Pair, args: argparse.Namespace):
@@ -161,43 +174,77 @@ def _policy(pair: morphtransfer_envs.Pair, args: argparse.Namespace):
     return zoo.load_policy(pair.source_id)
 
 
+def _member_configs(config: TransferConfig, seeds: list[int] | None) -> list[TransferConfig]:
+    return [config] if seeds is None else [dataclasses.replace(config, seed=s) for s in seeds]
+
+
 def cmd_fit(args: argparse.Namespace) -> int:
     pair = _pair(args)
     config = _config(args, pair)
+    seeds = _seeds(args, config)
+    configs = _member_configs(config, seeds)
+    out = Path(args.out)
+    outs = [out] if seeds is None else [out.with_name(f"{out.stem}-seed{c.seed}{out.suffix}") for c in configs]
     if args.data:
         folder = Path(args.data)
         source, target = (_stored(folder, pair, role)[0] for role in ("source", "target"))
         if source is None or target is None:
             raise FileNotFoundError(f"{folder} has no source and target datasets (.npz or Minari); write them with 'collect'")
+        data = [(source, target)] * len(configs)  # one dataset, every seed's own initialisation and sampling
     else:
-        source, target = _collect(pair, config, Path(args.out).parent / "data")
+        data = [_collect(pair, c, out.parent / ("data" if seeds is None else f"data-seed{c.seed}")) for c in configs]
     policy = _policy(pair, args) if config.selection.criterion == "target-return" else None
-    _fit(pair, config, source, target, Path(args.out), policy)
+    _fit_members(pair, configs, data, outs, policy)
     return 0
 
 
-def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferConfig, out_dir: Path, baselines: bool = True) -> dict[str, Any]:
+def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], data: list, outs: list[Path], policy=None):
+    """Fit one member per config (their seeds) on its (source, target) data; save each model to its path."""
+    from morphtransfer.domains import as_domain, with_env
+    from morphtransfer.maps import fit_seeds
+
+    env = as_domain(pair.target_id, "target").env
+    targets = [with_env(as_domain(t, "target"), env) for _, t in data]
+    start = time.time()
+    members = fit_seeds([s for s, _ in data], targets, [c.seed for c in configs], config=configs[0], policy=policy)
+    seconds = time.time() - start
+    for (maps, report), out in zip(members, outs):
+        maps.save(out)
+        print(f"wrote {out} (seed {maps.config.seed}; selection: {report.selection})")
+    print(f"fit of {len(members)} seed(s) in {seconds:.0f} s")
+    return members, seconds
+
+
+def _baselines(pair: morphtransfer_envs.Pair, policy, config: TransferConfig) -> dict[str, Any]:
+    """The source policy in its own robot (the oracle) and random actions in the target."""
     from morphtransfer.domains import as_domain
-    from morphtransfer.evaluation import evaluate_in_env, evaluate_transfer
+    from morphtransfer.evaluation import evaluate_in_env
+
+    e = config.eval
+    return {"oracle_in_source": evaluate_in_env(as_domain(pair.source_id, "source").make_env("source"), policy, e.episodes, e.seed),
+            "random_policy_in_target": evaluate_in_env(as_domain(pair.target_id, "target").make_env("target"), None, e.episodes, e.seed)}
+
+
+def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferConfig, out_dir: Path,
+              baselines: dict[str, Any] | None = None) -> dict[str, Any]:
+    from morphtransfer.evaluation import evaluate_transfer
 
     e = config.eval
     result = evaluate_transfer(wrapper, policy, episodes=e.episodes, seed=e.seed, deterministic=e.deterministic,
                                source_coords=pair.source_coords, target_coords=pair.target_coords)
     summary: dict[str, Any] = {"pair": pair.name, "method": config.method, "seed": config.seed, "transfer": result,
                                "selection": wrapper.selection}
+    print(f"{pair.name} [{config.method}, seed {config.seed}] transferred return {result['return_mean']:.1f} +- "
+          f"{result['return_std']:.1f}; alignment error (L2) {result['alignment_l2_mean']:.3f}")
     if baselines:
-        summary["oracle_in_source"] = evaluate_in_env(as_domain(pair.source_id, "source").make_env("source"), policy, e.episodes, e.seed)
-        summary["random_policy_in_target"] = evaluate_in_env(as_domain(pair.target_id, "target").make_env("target"), None, e.episodes, e.seed)
-    _write_json(out_dir / "results.json", summary)
-    _write_alignment_csv(out_dir / "alignment.csv", result)
-    print(f"{pair.name} [{config.method}] transferred return {result['return_mean']:.1f} +- {result['return_std']:.1f}; "
-          f"alignment error (L2) {result['alignment_l2_mean']:.3f}")
-    if baselines:
-        oracle, random = summary["oracle_in_source"]["return_mean"], summary["random_policy_in_target"]["return_mean"]
+        summary.update(baselines)
+        oracle, random = baselines["oracle_in_source"]["return_mean"], baselines["random_policy_in_target"]["return_mean"]
         share = (result["return_mean"] - random) / (oracle - random) if oracle != random else float("nan")
         summary["share_of_random_to_oracle_gap"] = share
         print(f"  oracle (source policy in source) {oracle:.1f}; random policy in target {random:.1f}; "
               f"transfer closes {share:.0%} of the random-to-oracle gap")
+    _write_json(out_dir / "results.json", summary)
+    _write_alignment_csv(out_dir / "alignment.csv", result)
     return summary
 
 
@@ -210,28 +257,55 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     config = wrapper.config
     if args.episodes:
         config = dataclasses.replace(config, eval=dataclasses.replace(config.eval, episodes=args.episodes))
-    _evaluate(pair, wrapper, _policy(pair, args), config, Path(args.out), baselines=not args.no_baselines)
+    policy = _policy(pair, args)
+    _evaluate(pair, wrapper, policy, config, Path(args.out), None if args.no_baselines else _baselines(pair, policy, config))
     return 0
 
 
 def cmd_transfer(args: argparse.Namespace) -> int:
+    import statistics
+
     from morphtransfer.domains import as_domain
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
     pair = _pair(args)
     config = _config(args, pair)
+    seeds = _seeds(args, config)
+    configs = _member_configs(config, seeds)
     presets = "".join(f"-{Path(p).stem}" for p in args.preset or [])  # quick runs never share a folder with full ones
-    out = Path(args.out or f"runs/{pair.name}-{config.method}-seed{config.seed}{presets}")
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.json").write_text(json.dumps(to_dict(config), indent=2))
+    run = f"seed{config.seed}" if seeds is None else f"seeds{args.seeds.replace(',', '_')}"
+    out = Path(args.out or f"runs/{pair.name}-{config.method}-{run}{presets}")
+    folders = [out] if seeds is None else [out / f"seed{c.seed}" for c in configs]
+    for folder, c in zip(folders, configs):
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "config.json").write_text(json.dumps(to_dict(c), indent=2))
     policy = _policy(pair, args)
-    source, target = _collect(pair, config, out / "data")
-    maps, report, fit_seconds = _fit(pair, config, source, target, out / "model.pt",
-                                     policy if config.selection.criterion == "target-return" else None)
-    wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), maps)
-    summary = _evaluate(pair, wrapper, policy, config, out)
-    summary.update({"fit_seconds": round(fit_seconds, 1), "throughput": report.throughput})
-    _write_json(out / "results.json", summary)
+    data = [_collect(pair, c, folder / "data") for c, folder in zip(configs, folders)]
+    members, fit_seconds = _fit_members(pair, configs, data, [f / "model.pt" for f in folders],
+                                        policy if config.selection.criterion == "target-return" else None)
+    baselines = _baselines(pair, policy, config)
+    summaries = []
+    for (maps, report), folder in zip(members, folders):
+        wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), maps)
+        summary = _evaluate(pair, wrapper, policy, maps.config, folder, baselines)
+        summary.update({"fit_seconds": round(fit_seconds, 1), "seeds_fitted_together": len(members), "throughput": report.throughput})
+        _write_json(folder / "results.json", summary)
+        summaries.append(summary)
+    if seeds is not None:
+        returns = [s["transfer"]["return_mean"] for s in summaries]
+        shares = [s["share_of_random_to_oracle_gap"] for s in summaries]
+        over = {"return_mean": statistics.mean(returns), "return_std": statistics.pstdev(returns),
+                "share_of_random_to_oracle_gap_mean": statistics.mean(shares)}
+        _write_json(out / "results.json", {
+            "pair": pair.name, "method": config.method, "seeds": seeds, "fit_seconds": round(fit_seconds, 1), **baselines,
+            "per_seed": [{"seed": s["seed"], "return_mean": s["transfer"]["return_mean"], "return_std": s["transfer"]["return_std"],
+                          "share_of_random_to_oracle_gap": s["share_of_random_to_oracle_gap"], "selection": s["selection"]}
+                         for s in summaries],
+            "over_seeds": over,
+        })
+        print(f"{pair.name} [{config.method}] seeds {args.seeds}: per seed " + " / ".join(f"{r:.1f}" for r in returns)
+              + f"; over seeds {over['return_mean']:.1f} +- {over['return_std']:.1f} "
+              f"({over['share_of_random_to_oracle_gap_mean']:.0%} of the random-to-oracle gap on average)")
     return 0
 
 
@@ -259,6 +333,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--preset", action="append", help="overlay configs/presets/NAME.yaml (e.g. quick)")
         p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one config value, e.g. train.phase1_steps=500")
         p.add_argument("--seed", type=int, help="run seed (default: the config's)")
+        p.add_argument("--seeds", metavar="SEEDS", help="several seeds in one batched fit, e.g. 0-4 or 0,2,5 (one model and results per seed)")
         return p
 
     sub.add_parser("pairs", help="list the registered pairs and their dims").set_defaults(func=cmd_pairs)

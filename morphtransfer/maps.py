@@ -278,8 +278,8 @@ def fit(
 
 
 def fit_seeds(
-    source: DomainLike,
-    target: DomainLike,
+    source: DomainLike | Sequence[DomainLike],
+    target: DomainLike | Sequence[DomainLike],
     seeds: Sequence[int],
     method: str | None = None,
     config: TransferConfig | str | Path | Mapping[str, Any] | None = None,
@@ -292,7 +292,8 @@ def fit_seeds(
     """:func:`fit` for several seeds at once, as one batched set of networks.
 
     Each seed is a member with what a fit with that seed alone has: its own data
-    (collected with its own seeds from envs; shared where a dataset is given), its own
+    (collected with its own seeds from envs; shared where one dataset is given; a
+    sequence of domains gives each seed its own), its own
     initialisation, sampling and noise streams, and its own selection. The losses are
     summed over members, so gradients stay separate: a member's maps do not depend on
     which other seeds ran with it (up to the rounding of batched kernels). Returns one
@@ -304,7 +305,8 @@ def fit_seeds(
         raise ValueError(f"seeds must be distinct and at least one, got {seeds}")
     base = resolve_config(config, method)
     configs = [dataclasses.replace(base, seed=s) for s in seeds]
-    src, tgt = as_domain(source, "source"), as_domain(target, "target")
+    sources, targets = _per_member(source, "source", len(seeds)), _per_member(target, "target", len(seeds))
+    src, tgt = sources[0], targets[0]
     scoring_env = None
     if base.selection.criterion == "target-return":
         if policy is None:
@@ -322,9 +324,9 @@ def fit_seeds(
     d = base.data
     kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)
     data = []
-    for c in configs:
+    for c, src_k, tgt_k in zip(configs, sources, targets):
         source_seed, target_seed = dataset_seeds(c)
-        source_data, target_data = src.transitions(d.episodes, source_seed, **kw), tgt.transitions(d.episodes, target_seed, **kw)
+        source_data, target_data = src_k.transitions(d.episodes, source_seed, **kw), tgt_k.transitions(d.episodes, target_seed, **kw)
         source_data.check_spaces(*spaces[0], "source")
         target_data.check_spaces(*spaces[1], "target")
         if init is not None:  # the init's networks work in the init's normalised units
@@ -362,6 +364,19 @@ def fit_seeds(
         maps.selection = dict(report.selection)
         out.append((maps, report))
     return out
+
+
+def _per_member(domain: DomainLike | Sequence[DomainLike], role: str, members: int) -> list[Domain]:
+    """One domain for every member: a sequence gives each its own (e.g. datasets collected per seed)."""
+    if isinstance(domain, (list, tuple)):
+        if len(domain) != members:
+            raise ValueError(f"{len(domain)} {role} domains given for {members} seeds")
+        out = [as_domain(d, role) for d in domain]
+        dims = {(d.observation_space.shape, d.action_space.shape) for d in out}
+        if len(dims) > 1:
+            raise DatasetError(f"the {role} domains of the seeds differ in their spaces: {sorted(dims)}")
+        return out
+    return [as_domain(domain, role)] * members
 
 
 def _check_init(init: TransferMaps, spaces: tuple[tuple[gym.spaces.Box, gym.spaces.Box], ...]) -> None:

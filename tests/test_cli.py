@@ -94,3 +94,31 @@ def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):
     results = json.loads((out / "results.json").read_text())
     saved = json.loads((out / "config.json").read_text())
     assert results["method"] == "ecc-prior" and saved["train"]["effect_loss"] == "l1"
+
+
+def test_transfer_with_several_seeds_writes_each_seed_and_the_summary(tmp_path):
+    out = tmp_path / "run"
+    assert main(["transfer", "pointmass-linear", "--seeds", "0-1", "--out", str(out), *SETS]) == 0
+    summary = json.loads((out / "results.json").read_text())
+    assert summary["seeds"] == [0, 1] and [r["seed"] for r in summary["per_seed"]] == [0, 1]
+    returns = [r["return_mean"] for r in summary["per_seed"]]
+    assert summary["over_seeds"]["return_mean"] == pytest.approx(sum(returns) / 2)
+    for seed in (0, 1):
+        own = json.loads((out / f"seed{seed}" / "results.json").read_text())
+        assert own["seed"] == seed and own["seeds_fitted_together"] == 2 and (out / f"seed{seed}" / "data" / "source.npz").exists()
+    assert returns[0] != returns[1]  # each seed its own data and maps
+    again = tmp_path / "eval"  # a member's model is a single-seed model
+    assert main(["evaluate", "pointmass-linear", "--model", str(out / "seed1" / "model.pt"), "--episodes", "2", "--no-baselines",
+                 "--out", str(again)]) == 0
+    own = json.loads((out / "seed1" / "results.json").read_text())["transfer"]["returns"]
+    assert json.loads((again / "results.json").read_text())["transfer"]["returns"] == own
+
+
+def test_seeds_are_parsed_and_checked():
+    from morphtransfer.cli import parse_seeds
+
+    assert parse_seeds("0-4") == [0, 1, 2, 3, 4] and parse_seeds("0,2,5-6") == [0, 2, 5, 6]
+    with pytest.raises(ValueError, match="distinct"):
+        parse_seeds("0-2,1")
+    with pytest.raises(ValueError, match="expected seeds"):
+        parse_seeds("a-b")
