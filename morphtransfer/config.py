@@ -261,6 +261,8 @@ class TrainConfig:
             (the log loss of Eq. 4-5).
         log_every: steps between host syncs for logging and the NaN check.
         select_every: steps between reward-free selection evaluations in phase 2.
+        threads: torch threads of the fit (0: torch's default). One: on 2 cores a second
+            thread buys ~10% alone and costs ~3.5x beside another busy process.
         phase2_state_lr_scale: learning-rate factor of F and G in phase 2, where the
             effect loss back-propagates into them (1: the paper; 0: F and G fixed).
         loss_reduction: ``"mean"``: L1 norms and KLs averaged over dimensions, as the
@@ -287,7 +289,7 @@ class TrainConfig:
     phase2_state_lr_scale: float = 1.0
     loss_reduction: str = "mean"
     effect_loss: str = "kl"
-    threads: int = 0  # torch threads; 0 keeps torch's default
+    threads: int = 1  # torch threads (0: torch's default); 1 measured best beside other work (benchmarks/RESULTS.md)
 
     def __post_init__(self) -> None:
         _check_range("train.iterations", self.iterations, 1)

@@ -19,12 +19,13 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
 import torch
 from tqdm.auto import tqdm
 
 from morphtransfer import losses
 from morphtransfer.config import InverseDynamicsConfig, TransferConfig
-from morphtransfer.data import DatasetError, Transitions
+from morphtransfer.data import DatasetError, Normalizer, Transitions
 from morphtransfer.methods import LOSS_TERMS, NOISE, Batch, LossOptions, Method, TransferModel, discriminator_loss, weighted_loss
 from morphtransfer.nets import InverseDynamics, MemberLinear
 
@@ -52,15 +53,28 @@ class FitReport:
 
 
 class MemberSampler:
-    """Batches ``[members, batch, dim]``: member k's rows drawn from its own data with its own generator."""
+    """Batches ``[members, batch, dim]``: member k's rows drawn from its own data with its own generator.
 
-    def __init__(self, tensors: Sequence[dict[str, torch.Tensor]], batch_size: int, generators: Sequence[torch.Generator]):
-        self.sizes = [next(iter(t.values())).shape[0] for t in tensors]
+    The data stays raw and is normalised a batch at a time (``scale``: key -> each member's
+    normaliser), the same float32 arithmetic as normalising it all up front, without a
+    normalised copy: one member reads the datasets' own arrays, several read one padded copy.
+    """
+
+    def __init__(self, data: Sequence[dict[str, torch.Tensor]], batch_size: int, generators: Sequence[torch.Generator],
+                 scale: dict[str, Sequence[Normalizer]] | None = None):
+        self.sizes = [len(next(iter(d.values()))) for d in data]
         n = max(self.sizes)
-        # One padded tensor per key: a batch is one gather; the padding is never drawn.
-        self.data = {key: torch.stack([torch.cat([t[key], t[key].new_zeros((n - len(t[key]), *t[key].shape[1:]))]) for t in tensors])
-                     for key in tensors[0]}
-        self.rows = torch.arange(len(tensors)).unsqueeze(1)
+        dtype = torch.get_default_dtype()  # float32 unless a caller (a test of rounding) asks for more
+
+        def padded(t: torch.Tensor) -> torch.Tensor:
+            return t if len(t) == n else torch.cat([t, t.new_zeros((n - len(t), *t.shape[1:]))])
+
+        # One tensor per key with the member first: a batch is one gather; padding is never drawn.
+        self.data = {key: (data[0][key].unsqueeze(0) if len(data) == 1 else torch.stack([padded(d[key]) for d in data])).to(dtype)
+                     for key in data[0]}
+        self.scale = {key: tuple(torch.stack([torch.as_tensor(getattr(nm, part)) for nm in norms]).unsqueeze(1).to(dtype)
+                                 for part in ("mean", "std")) for key, norms in (scale or {}).items()}
+        self.rows = torch.arange(len(data)).unsqueeze(1)
         self.batch_size, self.generators = batch_size, generators
 
     def indices(self) -> torch.Tensor:
@@ -68,7 +82,10 @@ class MemberSampler:
 
     def __call__(self) -> dict[str, torch.Tensor]:
         idx = self.indices()
-        return {key: value[self.rows, idx] for key, value in self.data.items()}
+        batch = {key: value[self.rows, idx] for key, value in self.data.items()}
+        for key, (mean, std) in self.scale.items():
+            batch[key] = (batch[key] - mean) / std
+        return batch
 
 
 def _noise(shape: tuple[int, ...], generators: Sequence[torch.Generator]) -> torch.Tensor:
@@ -76,12 +93,22 @@ def _noise(shape: tuple[int, ...], generators: Sequence[torch.Generator]) -> tor
     return torch.stack([torch.randn(shape, generator=g) for g in generators])
 
 
-def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, torch.Tensor], dict[str, torch.Tensor]]:
-    """Normalised tensors, source keyed x/a/x_next and target keyed y/u/y_next."""
+def _check_finite(source: Transitions, target: Transitions) -> None:
     for role, data in (("source", source), ("target", target)):
         for name in ("obs", "actions", "next_obs"):
-            if not torch.isfinite(torch.as_tensor(getattr(data, name))).all():
+            if not np.isfinite(getattr(data, name)).all():
                 raise DatasetError(f"{role} data has NaN or infinite values in {name!r}")
+
+
+def raw_tensors(data: Transitions, keys: tuple[str, str, str] = ("x", "a", "x_next")) -> dict[str, torch.Tensor]:
+    """The dataset's own float32 arrays as tensors (no copy where they are float32 already)."""
+    as_t = lambda a: torch.from_numpy(np.ascontiguousarray(a, dtype=np.float32))  # noqa: E731
+    return dict(zip(keys, (as_t(data.obs), as_t(data.actions), as_t(data.next_obs))))
+
+
+def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, torch.Tensor], dict[str, torch.Tensor]]:
+    """Normalised tensors, source keyed x/a/x_next and target keyed y/u/y_next (for held-out data)."""
+    _check_finite(source, target)
     dtype = torch.get_default_dtype()  # float32 unless a caller (a test of rounding) asks for more
     sx = {k: v.to(dtype) for k, v in source.as_tensors().items()}
     ty = {k: v.to(dtype) for k, v in target.as_tensors().items()}
@@ -91,15 +118,16 @@ def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, 
 def train_inverse_dynamics(
     model: InverseDynamics, data: Sequence[dict[str, torch.Tensor]], cfg: InverseDynamicsConfig, seeds: Sequence[int], name: str,
     noise: Sequence[torch.Generator] | None = None, progress: bool = True, log_every: int = 500,
+    scale: dict[str, Sequence[Normalizer]] | None = None,
 ) -> list[dict]:
     """Fit T^inv with the reparameterised L1 objective (Eq. 8-9), then freeze it.
 
-    Member k samples its data (keys x, a, x_next) with a generator seeded ``seeds[k]``
-    and its noise from ``noise[k]``; ``noise=None`` trains on the mean alone (the
+    Member k samples its data (keys x, a, x_next; ``scale`` normalises keys per batch,
+    see :class:`MemberSampler`) with a generator seeded ``seeds[k]`` and its noise from ``noise[k]``; ``noise=None`` trains on the mean alone (the
     public code's deterministic inverse model; its std is unused). Returns each
     member's history and throughput.
     """
-    sample = MemberSampler(data, cfg.batch_size, [torch.Generator().manual_seed(s) for s in seeds])
+    sample = MemberSampler(data, cfg.batch_size, [torch.Generator().manual_seed(s) for s in seeds], scale)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     milestones = [int(f * cfg.steps) for f in cfg.lr_halve_at]
     schedule = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=milestones, gamma=0.5)
@@ -192,18 +220,23 @@ def fit_maps(
     if train.threads:
         torch.set_num_threads(train.threads)
     reports = [FitReport() for _ in configs]
-    tensors = [domain_tensors(s, t) for s, t in zip(sources, targets)]
-    sx, ty = [t[0] for t in tensors], [t[1] for t in tensors]
+    for s, t in zip(sources, targets):
+        _check_finite(s, t)
+    sx = [raw_tensors(s) for s in sources]
+    ty = [raw_tensors(t, ("y", "u", "y_next")) for t in targets]
+    source_norms, target_norms = [s.normalizer for s in sources], [t.normalizer for t in targets]
 
     options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean", effect=train.effect_loss)
     # Each member's noise stream: what torch's global stream would be after torch.manual_seed(seed).
     noise = [torch.Generator().manual_seed(s) for s in seeds]
     inverse_noise = None if options.deterministic_inverse else noise
-    for k, r in enumerate(train_inverse_dynamics(model.inv_X, sx, config.inverse_dynamics, seeds, "source", inverse_noise, progress)):
+    state_keys = {"x": source_norms, "x_next": source_norms}
+    for k, r in enumerate(train_inverse_dynamics(model.inv_X, sx, config.inverse_dynamics, seeds, "source", inverse_noise, progress,
+                                                 scale=state_keys)):
         reports[k].inverse_dynamics["source"] = r
     target_data = [{"x": t["y"], "a": t["u"], "x_next": t["y_next"]} for t in ty]
     for k, r in enumerate(train_inverse_dynamics(model.inv_Y, target_data, config.inverse_dynamics, [s + 1 for s in seeds], "target",
-                                                 inverse_noise, progress)):
+                                                 inverse_noise, progress, scale={"x": target_norms, "x_next": target_norms})):
         reports[k].inverse_dynamics["target"] = r
 
     holdouts: list[Batch] = []
@@ -215,8 +248,9 @@ def fit_maps(
             holdouts.append({k: v[:n].unsqueeze(0) for k, v in {**hx, **hy}.items()})
 
     generators = [torch.Generator().manual_seed(s + 2) for s in seeds]
-    sample_x = MemberSampler(sx, train.batch_size, generators)
-    sample_y = MemberSampler(ty, train.batch_size, generators)
+    sample_x = MemberSampler(sx, train.batch_size, generators, state_keys)
+    sample_y = MemberSampler(ty, train.batch_size, generators, {"y": target_norms, "y_next": target_norms})
+    del sx, ty, target_data  # the samplers hold what training reads
     opt_maps = torch.optim.Adam(
         [{"params": model.state_map_parameters()}, {"params": model.action_map_parameters()}],
         lr=train.lr_maps, betas=tuple(train.adam_betas),
