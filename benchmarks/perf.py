@@ -118,9 +118,11 @@ def bare_loop(steps: int, batch: int, n: int = 50_000) -> dict[str, float]:
 
 
 def _busy(stop) -> None:
-    x = 0
+    """A pure-Python busy loop (another job on the machine) until ``stop`` is set."""
     while not stop.is_set():
-        x += 1
+        x = 0
+        for _ in range(1_000_000):
+            x += 1
 
 
 def threads_rows(steps: int) -> list[dict]:
@@ -236,6 +238,7 @@ def memory_child(n: int, obs_dim: int, act_dim: int, members: int) -> dict:
 
     base, _ = _rss_mb()
     data = [random_transitions(n, obs_dim, act_dim, k) for k in range(members)]
+    Path("/proc/self/clear_refs").write_text("5")  # reset the peak: what follows is the fit's alone
     with_data, _ = _rss_mb()
     norms = [d.normalizer for d in data]
     sampler = MemberSampler([raw_tensors(d) for d in data], 32, [torch.Generator().manual_seed(k) for k in range(members)],
