@@ -226,7 +226,8 @@ def _baselines(pair: morphtransfer_envs.Pair, policy, config: TransferConfig) ->
 
 
 def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferConfig, out_dir: Path,
-              baselines: dict[str, Any] | None = None) -> dict[str, Any]:
+              baselines: dict[str, Any] | None = None, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Roll out the transferred policy; write results.json (with ``extra``) and alignment.csv."""
     from morphtransfer.evaluation import evaluate_transfer
 
     e = config.eval
@@ -243,6 +244,7 @@ def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferCo
         summary["share_of_random_to_oracle_gap"] = share
         print(f"  oracle (source policy in source) {oracle:.1f}; random policy in target {random:.1f}; "
               f"transfer closes {share:.0%} of the random-to-oracle gap")
+    summary.update(extra or {})
     _write_json(out_dir / "results.json", summary)
     _write_alignment_csv(out_dir / "alignment.csv", result)
     return summary
@@ -287,10 +289,8 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     summaries = []
     for (maps, report), folder in zip(members, folders):
         wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), maps)
-        summary = _evaluate(pair, wrapper, policy, maps.config, folder, baselines)
-        summary.update({"fit_seconds": round(fit_seconds, 1), "seeds_fitted_together": len(members), "throughput": report.throughput})
-        _write_json(folder / "results.json", summary)
-        summaries.append(summary)
+        extra = {"fit_seconds": round(fit_seconds, 1), "seeds_fitted_together": len(members), "throughput": report.throughput}
+        summaries.append(_evaluate(pair, wrapper, policy, maps.config, folder, baselines, extra))
     if seeds is not None:
         returns = [s["transfer"]["return_mean"] for s in summaries]
         shares = [s["share_of_random_to_oracle_gap"] for s in summaries]
