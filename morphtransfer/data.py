@@ -304,14 +304,24 @@ def _check_finite(obs: Any, what: str, episode: int, step: int) -> None:
                            f"({'reset' if step == 0 else 'after that many actions'}): {np.asarray(obs).tolist()}")
 
 
-def _worker(maker_bytes: bytes, expected: tuple[gym.Space, gym.Space], seeds: list[int], first_seed: int,
-            max_steps: int | None, what: str) -> list[dict[str, np.ndarray]]:
-    """Worker process: make an env with the maker and roll out ``seeds``."""
-    env = _made(cloudpickle.loads(maker_bytes), expected, what)
+_WORKER_ENV: gym.Env | Exception | None = None  # a worker process's env, made once by _start_worker (or why not)
+
+
+def _start_worker(maker_bytes: bytes, expected: tuple[gym.Space, gym.Space], what: str) -> None:
+    """Worker process initialiser: make its one env with the maker (checked against the probe's spaces)."""
+    global _WORKER_ENV
     try:
-        return _rollouts(env, seeds, first_seed, max_steps, what)
-    finally:
-        env.close()
+        _WORKER_ENV = _made(cloudpickle.loads(maker_bytes), expected, what)
+    except Exception as exc:  # raised by the first task instead: an initialiser's error would only break the pool
+        _WORKER_ENV = exc
+
+
+def _worker(seeds: list[int], first_seed: int, max_steps: int | None, what: str) -> list[dict[str, np.ndarray]]:
+    """Worker process: roll out ``seeds`` in its env (every episode is reset with its own seed)."""
+    if isinstance(_WORKER_ENV, Exception):
+        raise _WORKER_ENV
+    assert _WORKER_ENV is not None
+    return _rollouts(_WORKER_ENV, seeds, first_seed, max_steps, what)
 
 
 def library_versions() -> dict[str, str]:
@@ -371,8 +381,8 @@ def collect(
         assert maker is not None
         payload = cloudpickle.dumps(maker)  # factories may be lambdas or closures, as SB3's SubprocVecEnv takes
         spaces = (probe.observation_space, probe.action_space)
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            jobs = [pool.submit(_worker, payload, spaces, c, seed, max_episode_steps, what) for c in chunks]
+        with ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=(payload, spaces, what)) as pool:
+            jobs = [pool.submit(_worker, c, seed, max_episode_steps, what) for c in chunks]
             for job in jobs:
                 results.append(job.result())
                 bar.update(len(results[-1]))

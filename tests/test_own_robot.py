@@ -172,6 +172,9 @@ def test_factory_whose_envs_change_spaces():
 
     with pytest.raises(DatasetError, match="different spaces"):
         collect(factory, 2, progress=False)
+    made.clear()
+    with pytest.raises(DatasetError, match="different spaces"):  # caught in the worker processes too
+        collect(factory, 4, workers=2, max_episode_steps=5, progress=False)
 
 
 class NaNAfter(gym.Wrapper):
