@@ -183,12 +183,8 @@ class Transitions:
 
     def check_spaces(self, observation_space: gym.Space, action_space: gym.Space, role: str = "env") -> None:
         """Raise :class:`DatasetError` unless the data's dims fit these spaces."""
-        obs_dim, act_dim = observation_space.shape[0], action_space.shape[0]
-        if (self.obs_dim, self.act_dim) != (obs_dim, act_dim):
-            raise DatasetError(
-                f"{role} data has obs/action dims {self.obs_dim}/{self.act_dim} "
-                f"(from {self.source_name}), but the {role} env has {obs_dim}/{act_dim}"
-            )
+        check_dims((self.obs_dim, self.act_dim), (observation_space, action_space), f"{role} data", f"the {role} env",
+                   self.source_name)
 
     def check_env(self, env: gym.Env, role: str = "env") -> None:
         """Raise :class:`DatasetError` unless the data's dims fit ``env``'s spaces."""
@@ -200,6 +196,14 @@ class Transitions:
         mean, std = self.normalizer.mean, self.normalizer.std
         as_t = lambda a: torch.as_tensor(np.ascontiguousarray(a, dtype=np.float32), device=device)  # noqa: E731
         return {"x": as_t((self.obs - mean) / std), "a": as_t(self.actions), "x_next": as_t((self.next_obs - mean) / std)}
+
+
+def check_dims(have: tuple[int, int], want: tuple[gym.Space, gym.Space], what: str, against: str, source: str | None = None) -> None:
+    """Raise :class:`DatasetError` unless ``have`` (obs, action dims) are the dims of the spaces ``want``."""
+    obs_dim, act_dim = want[0].shape[0], want[1].shape[0]
+    if tuple(have) != (obs_dim, act_dim):
+        origin = f" (from {source})" if source else ""
+        raise DatasetError(f"{what} has obs/action dims {have[0]}/{have[1]}{origin}, but {against} has {obs_dim}/{act_dim}")
 
 
 def box_dict(space: gym.spaces.Box) -> dict[str, Any]:

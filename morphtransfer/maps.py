@@ -25,7 +25,7 @@ import numpy as np
 import torch
 
 from morphtransfer.config import TransferConfig, dataset_seeds, load_transfer_config, to_dict, transfer_config_from_dict
-from morphtransfer.data import DatasetError, Normalizer, Transitions, box_dict, box_from_dict
+from morphtransfer.data import DatasetError, Normalizer, Transitions, box_dict, box_from_dict, check_dims
 from morphtransfer.domains import Domain, DomainLike, as_domain
 from morphtransfer.methods import Method, TransferModel, get_method
 from morphtransfer.training import FitReport, TrainingDivergedError, fit_maps
@@ -381,10 +381,8 @@ def _per_member(domain: DomainLike | Sequence[DomainLike], role: str, members: i
 
 def _check_init(init: TransferMaps, spaces: tuple[tuple[gym.spaces.Box, gym.spaces.Box], ...]) -> None:
     have = ((init.observation_space, init.action_space), (init.target_observation_space, init.target_action_space))
-    for role, (mine, given) in zip(("source", "target"), zip(have, spaces)):
-        if (mine[0].shape, mine[1].shape) != (given[0].shape, given[1].shape):
-            raise DatasetError(f"init maps were made for {role} obs/action dims {mine[0].shape[0]}/{mine[1].shape[0]}, "
-                               f"but the {role} has {given[0].shape[0]}/{given[1].shape[0]}")
+    for role, mine, given in zip(("source", "target"), have, spaces):
+        check_dims((mine[0].shape[0], mine[1].shape[0]), given, f"the init maps' {role}", f"the {role}")
 
 
 __all__ = ["CheckpointError", "Domain", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "fit_seeds", "resolve_config"]

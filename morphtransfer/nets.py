@@ -64,12 +64,6 @@ def stack_members(models: Sequence[nn.Module], into: nn.Module) -> nn.Module:
     return into
 
 
-def member_state(state: dict[str, torch.Tensor], model: nn.Module, k: int) -> dict[str, torch.Tensor]:
-    """Member ``k``'s part of a state dict of ``model``: the state dict of a one-member model."""
-    per_member = {f"{name}.{p}" for name, layer in model.named_modules() if isinstance(layer, MemberLinear) for p in ("weight", "bias")}
-    return {key: (value[k : k + 1].clone() if key in per_member else value.clone()) for key, value in state.items()}
-
-
 class StateMap(nn.Module):
     """A state map between domains (F: X -> Y or G: Y -> X), normalised in and out."""
 

@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from morphtransfer.config import TransferConfig
-from morphtransfer.data import DatasetError
+from morphtransfer.data import check_dims
 from morphtransfer.domains import Domain, DomainLike, as_domain, with_env
 from morphtransfer.maps import CheckpointError, Maps, TransferMaps, check_target_env, fit, resolve_config
 from morphtransfer.training import FitReport
@@ -154,11 +154,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
 
 
 def _check_dims(domain: Domain, spaces: tuple[gym.Space, gym.Space], role: str) -> None:
-    got = (domain.observation_space.shape[0], domain.action_space.shape[0])
-    want = (spaces[0].shape[0], spaces[1].shape[0])
-    if got != want:
-        raise DatasetError(f"{role} data has obs/action dims {got[0]}/{got[1]} (from {domain.name}), "
-                           f"but the {role} env has {want[0]}/{want[1]}")
+    check_dims((domain.observation_space.shape[0], domain.action_space.shape[0]), spaces, f"{role} data", f"the {role} env", domain.name)
 
 
 __all__ = ["CheckpointError", "CrossDomainTransferWrapper"]
