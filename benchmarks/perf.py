@@ -14,7 +14,8 @@ Side by side, in one run:
 * collection: transitions/s of ``collect`` against a bare ``env.step`` loop on the same
   env in one process, with 1 and 2 workers;
 * evaluation: env steps/s of ``evaluate_transfer`` / ``evaluate_in_env`` against a bare
-  loop of the same policy, maps and env;
+  loop of the same policy, maps and env, one episode at a time and 10 side by side
+  (``num_envs``);
 * memory: resident memory of 1M-transition datasets and what a fit's samplers add to it
   (a clean process each), against the raw float32 arrays.
 
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
 import multiprocessing
 import os
@@ -172,7 +174,7 @@ def collection_rows(episodes: int, bare_steps: int) -> list[dict]:
     return rows
 
 
-def evaluation_rows(episodes: int) -> list[dict]:
+def evaluation_rows(episodes: int, side_by_side: int) -> list[dict]:
     from morphtransfer import CrossDomainTransferWrapper, evaluate_transfer
     from morphtransfer.evaluation import evaluate_in_env
     from morphtransfer.zoo import load_policy
@@ -189,8 +191,10 @@ def evaluation_rows(episodes: int) -> list[dict]:
         steps = fn()
         return steps / (time.perf_counter() - start)
 
-    def library_transfer() -> int:
-        return sum(evaluate_transfer(wrapper, policy, episodes=episodes, seed=0, progress=False)["episode_lengths"])
+    def library_transfer(num_envs: int = 1) -> int:
+        n = side_by_side if num_envs > 1 else episodes
+        return sum(evaluate_transfer(wrapper, policy, episodes=n, seed=0, progress=False, num_envs=num_envs,
+                                     make_env=lambda: gym.make(target_id))["episode_lengths"])
 
     def bare_transfer() -> int:
         env, steps = gym.make(target_id), 0
@@ -204,8 +208,10 @@ def evaluation_rows(episodes: int) -> list[dict]:
                 steps, done = steps + 1, terminated or truncated
         return steps
 
-    def library_in_env(env_id: str, pol) -> int:
-        return sum(evaluate_in_env(gym.make(env_id), pol, episodes=episodes, seed=0)["episode_lengths"])
+    def library_in_env(env_id: str, pol, num_envs: int = 1) -> int:
+        n = side_by_side if num_envs > 1 else episodes
+        return sum(evaluate_in_env(gym.make(env_id), pol, episodes=n, seed=0, num_envs=num_envs,
+                                   make_env=lambda: gym.make(env_id))["episode_lengths"])
 
     def bare_in_env(env_id: str, pol) -> int:
         env, steps = gym.make(env_id), 0
@@ -220,9 +226,11 @@ def evaluation_rows(episodes: int) -> list[dict]:
         return steps
 
     for name, lib, bare in (("transferred (halfcheetah-3leg)", library_transfer, bare_transfer),
-                            ("oracle (source policy in source)", lambda: library_in_env(source_id, policy), lambda: bare_in_env(source_id, policy)),
-                            ("random actions in the target", lambda: library_in_env(target_id, None), lambda: bare_in_env(target_id, None))):
-        rows.append({"rollouts": name, "library_steps_per_s": timed(lib), "bare_steps_per_s": timed(bare)})
+                            ("oracle (source policy in source)", lambda n=1: library_in_env(source_id, policy, n), lambda: bare_in_env(source_id, policy)),
+                            ("random actions in the target", lambda n=1: library_in_env(target_id, None, n), lambda: bare_in_env(target_id, None))):
+        one, bare_rate, batched = timed(lib), timed(bare), timed(functools.partial(lib, side_by_side))
+        rows.append({"rollouts": name, "library_steps_per_s": one, "bare_steps_per_s": bare_rate,
+                     f"library_{side_by_side}_envs_steps_per_s": batched, f"{side_by_side}_envs_over_bare": batched / bare_rate})
     return rows
 
 
@@ -306,7 +314,7 @@ def main() -> None:
     if "collection" not in args.skip:
         tables["collection (transitions/s)"] = collection_rows(2 if args.short else 40, 2000 if args.short else 40_000)
     if "evaluation" not in args.skip:
-        tables["evaluation (env steps/s)"] = evaluation_rows(1 if args.short else 3)
+        tables["evaluation (env steps/s)"] = evaluation_rows(1 if args.short else 3, 2 if args.short else 10)
     if "memory" not in args.skip:
         tables["memory (MB, resident)"] = memory_rows(20_000 if args.short else 1_000_000)
     result["tables"] = tables

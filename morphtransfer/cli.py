@@ -221,18 +221,23 @@ def _baselines(pair: morphtransfer_envs.Pair, policy, config: TransferConfig) ->
     from morphtransfer.evaluation import evaluate_in_env
 
     e = config.eval
-    return {"oracle_in_source": evaluate_in_env(as_domain(pair.source_id, "source").make_env("source"), policy, e.episodes, e.seed),
-            "random_policy_in_target": evaluate_in_env(as_domain(pair.target_id, "target").make_env("target"), None, e.episodes, e.seed)}
+    source, target = as_domain(pair.source_id, "source"), as_domain(pair.target_id, "target")
+    return {"oracle_in_source": evaluate_in_env(source.make_env("source"), policy, e.episodes, e.seed,
+                                                num_envs=e.num_envs, make_env=source.env_factory()),
+            "random_policy_in_target": evaluate_in_env(target.make_env("target"), None, e.episodes, e.seed,
+                                                       num_envs=e.num_envs, make_env=target.env_factory())}
 
 
 def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferConfig, out_dir: Path,
               baselines: dict[str, Any] | None = None, extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """Roll out the transferred policy; write results.json (with ``extra``) and alignment.csv."""
+    from morphtransfer.domains import as_domain
     from morphtransfer.evaluation import evaluate_transfer
 
     e = config.eval
     result = evaluate_transfer(wrapper, policy, episodes=e.episodes, seed=e.seed, deterministic=e.deterministic,
-                               source_coords=pair.source_coords, target_coords=pair.target_coords)
+                               source_coords=pair.source_coords, target_coords=pair.target_coords,
+                               num_envs=e.num_envs, make_env=as_domain(pair.target_id, "target").env_factory())
     summary: dict[str, Any] = {"pair": pair.name, "method": config.method, "seed": config.seed, "transfer": result,
                                "selection": wrapper.selection}
     print(f"{pair.name} [{config.method}, seed {config.seed}] transferred return {result['return_mean']:.1f} +- "

@@ -336,9 +336,15 @@ class EvalConfig:
     episodes: int = 10
     seed: int = 1000
     deterministic: bool = True
+    #: episodes run side by side, one policy and one G/H call per step for all of them.
+    #: Batched forward passes round differently from single ones, and the locomotion
+    #: envs are chaotic, so an episode's return differs from the one-env run's like a
+    #: fresh draw (the mean agrees within the episodes' spread); 1 reproduces one-env runs.
+    num_envs: int = 10
 
     def __post_init__(self) -> None:
         _check_range("eval.episodes", self.episodes, 1)
+        _check_range("eval.num_envs", self.num_envs, 1)
 
 
 @dataclass

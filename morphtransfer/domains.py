@@ -18,6 +18,7 @@ given (evaluation needs it).
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Union
@@ -56,6 +57,12 @@ class Domain:
         assert self.env is not None
         return collect(self.env, episodes, seed=seed, workers=workers, max_episode_steps=max_episode_steps,
                        std_floor=std_floor, progress=progress)
+
+    def env_factory(self) -> Callable[[], gym.Env] | None:
+        """A function making fresh envs of this domain; ``None`` for a given instance (never re-made) or data alone."""
+        if self.env is None or isinstance(self.env, gym.Env):
+            return None
+        return lambda: self.make_env("env")
 
     def make_env(self, role: str) -> gym.Env:
         """An env of this domain (the instance itself where one was given)."""

@@ -5,19 +5,95 @@ distance between the agent's 2D coordinates in the real target observation
 ``y[target_coords]`` and in the translated state ``G(y)[source_coords]``. Both the
 1-norm (the paper's text) and the 2-norm (the public code) are reported, as
 ``alignment_l1`` and ``alignment_l2``.
+
+Episodes can run side by side in ``num_envs`` copies of the env: one ``predict``
+and one G/H call per step for all of them. Episode ``k`` is reset with seed
+``seed + k`` whichever copy runs it, so the episodes are the ones a single env runs
+(up to the rounding of a batched forward pass).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
+import torch
 from tqdm.auto import tqdm
 
 
 class Policy(Protocol):
     def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+# act(observations (n, d), their episode indices, the envs they run in) -> (actions (n, k), per-row extras or None)
+ActFn = Callable[[np.ndarray, list[int], list[gym.Env]], tuple[np.ndarray, list[Any] | None]]
+
+
+def _copies(env: gym.Env, num_envs: int, make_env: Callable[[], gym.Env] | None) -> list[gym.Env]:
+    """``env`` and ``num_envs - 1`` more made by ``make_env``."""
+    if num_envs < 1:
+        raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+    if num_envs == 1:
+        return [env]
+    if make_env is None:  # an instance is never re-made from its spec: it may have been changed since
+        raise ValueError(f"num_envs={num_envs} needs make_env, a function returning a new env like {env}, "
+                         "for the other episodes run beside it (or num_envs=1)")
+    return [env] + [make_env() for _ in range(num_envs - 1)]
+
+
+def run_episodes(envs: Sequence[gym.Env], act: ActFn, episodes: int, seed: int, progress: bool = False,
+                 desc: str = "evaluate", on_step: Callable[[int, dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:
+    """Run ``episodes`` episodes on ``envs`` side by side; episode ``k`` is reset with seed ``seed + k``.
+
+    ``act`` gets the observations of every running episode at once (with their episode
+    indices and envs); each env's action space is seeded with its episode's seed at reset, for
+    random actions. ``on_step(k, info)`` sees every step's info. Returns one record per
+    episode, in episode order: ``return``, ``length`` and ``steps`` (the per-step extras
+    ``act`` returned, if any).
+    """
+    records: list[dict[str, Any]] = [{"return": 0.0, "length": 0, "steps": []} for _ in range(episodes)]
+    running: dict[int, tuple[int, np.ndarray]] = {}  # env slot -> (episode, current observation)
+    queue = iter(range(episodes))
+    bar = tqdm(total=episodes, desc=desc, disable=not progress, dynamic_ncols=True)
+
+    def start(slot: int) -> None:
+        k = next(queue, None)
+        if k is not None:
+            obs, _ = envs[slot].reset(seed=seed + k)
+            envs[slot].action_space.seed(seed + k)
+            running[slot] = (k, obs)
+
+    for slot in range(min(len(envs), episodes)):
+        start(slot)
+    while running:
+        slots = sorted(running)
+        ks = [running[s][0] for s in slots]
+        actions, extras = act(np.stack([running[s][1] for s in slots]), ks, [envs[s] for s in slots])
+        for row, (slot, k) in enumerate(zip(slots, ks)):
+            obs, reward, terminated, truncated, info = envs[slot].step(actions[row])
+            records[k]["return"] += float(reward)
+            records[k]["length"] += 1
+            if extras is not None:
+                records[k]["steps"].append(extras[row])
+            if on_step is not None:
+                on_step(k, info)
+            if terminated or truncated:
+                del running[slot]
+                bar.update(1)
+                start(slot)
+            else:
+                running[slot] = (k, obs)
+    bar.close()
+    return records
+
+
+def _predict(policy: Policy, observations: np.ndarray, deterministic: bool) -> np.ndarray:
+    """Actions for a batch; one row goes in as a single observation, so any ``predict`` works."""
+    if len(observations) == 1:
+        return np.asarray(policy.predict(observations[0], deterministic=deterministic)[0])[None]
+    return np.asarray(policy.predict(observations, deterministic=deterministic)[0])
 
 
 def _per_step_mean(series: list[np.ndarray]) -> tuple[list[float], list[int]]:
@@ -40,29 +116,39 @@ def evaluate_transfer(
     source_coords: slice = slice(0, 2),
     target_coords: slice = slice(0, 2),
     progress: bool = True,
+    num_envs: int = 1,
+    make_env: Callable[[], gym.Env] | None = None,
 ) -> dict[str, Any]:
-    """Run ``policy`` through a fitted :class:`CrossDomainTransferWrapper`.
+    """Run ``policy`` through a :class:`CrossDomainTransferWrapper` with maps.
 
-    Episode ``k`` is reset with seed ``seed + k``. Returns the per-episode returns,
-    their mean/std, and the alignment error per time step and overall.
+    Each step does what the wrapper's ``step`` does (x = G(y), a = pi(x), u = H(x, a)),
+    for ``num_envs`` episodes at a time: the wrapper's env and ``num_envs - 1`` more made
+    by ``make_env``. With ``num_envs > 1`` the policy's
+    ``predict`` gets a batch of observations, as SB3's does. Episode ``k`` is reset with
+    seed ``seed + k``. Returns the per-episode returns, their mean/std, and the alignment
+    error per time step and overall.
     """
-    returns, lengths, l1s, l2s = [], [], [], []
-    for k in tqdm(range(episodes), desc="evaluate", disable=not progress, dynamic_ncols=True):
-        obs, info = wrapper.reset(seed=seed + k)
-        total, done = 0.0, False
-        err1, err2 = [], []
-        while not done:
-            delta = np.asarray(info["target_obs"])[target_coords] - np.asarray(info["translated_obs"])[source_coords]
-            err1.append(float(np.abs(delta).sum()))
-            err2.append(float(np.sqrt((delta**2).sum())))
-            action, _ = policy.predict(obs, deterministic=deterministic)
-            obs, reward, terminated, truncated, info = wrapper.step(action)
-            total += float(reward)
-            done = terminated or truncated
-        returns.append(total)
-        lengths.append(len(err1))
-        l1s.append(np.array(err1))
-        l2s.append(np.array(err2))
+    maps = wrapper._require_maps()
+    envs = _copies(wrapper.env, min(num_envs, episodes), make_env)
+    obs_dtype = wrapper.observation_space.dtype
+    generators: dict[int, torch.Generator] = {}
+
+    def act(y: np.ndarray, ks: list[int], _: list[gym.Env]) -> tuple[np.ndarray, list[Any]]:
+        x = maps.translate_observation(y).astype(obs_dtype)
+        a = _predict(policy, x, deterministic)
+        if wrapper.deterministic_actions:
+            u = maps.translate_action(x, a)
+        else:  # each episode draws from its own stream, seeded as the wrapper's reset seeds it
+            for k in ks:
+                generators.setdefault(k, torch.Generator(device="cpu").manual_seed(seed + k))
+            u = np.stack([maps.translate_action(x[i], a[i], generator=generators[k]) for i, k in enumerate(ks)])
+        delta = y[:, target_coords] - x[:, source_coords]
+        return u, list(zip(np.abs(delta).sum(axis=1).tolist(), np.sqrt((delta**2).sum(axis=1)).tolist()))
+
+    records = run_episodes(envs, act, episodes, seed, progress)
+    returns = [r["return"] for r in records]
+    l1s = [np.array([s[0] for s in r["steps"]]) for r in records]
+    l2s = [np.array([s[1] for s in r["steps"]]) for r in records]
     l1_t, alive = _per_step_mean(l1s)
     l2_t, _ = _per_step_mean(l2s)
     return {
@@ -71,7 +157,7 @@ def evaluate_transfer(
         "returns": returns,
         "return_mean": float(np.mean(returns)),
         "return_std": float(np.std(returns)),
-        "episode_lengths": lengths,
+        "episode_lengths": [r["length"] for r in records],
         "alignment_l1_mean": float(np.mean(np.concatenate(l1s))),
         "alignment_l2_mean": float(np.mean(np.concatenate(l2s))),
         "alignment_l1_per_step": l1_t,
@@ -80,30 +166,32 @@ def evaluate_transfer(
     }
 
 
-def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, seed: int = 0, deterministic: bool = True) -> dict[str, Any]:
+def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, seed: int = 0, deterministic: bool = True,
+                    num_envs: int = 1, make_env: Callable[[], gym.Env] | None = None) -> dict[str, Any]:
     """Returns of ``policy`` acting directly in ``env`` (``None``: uniform random actions).
 
-    Through a :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` (whose ``info``
-    carries ``target_action``) it also reports ``target_actions_at_bounds``: the share of
+    ``num_envs`` and ``make_env`` as in :func:`evaluate_transfer`. Through a
+    :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` (whose ``info`` carries
+    ``target_action``) it also reports ``target_actions_at_bounds``: the share of
     executed target actions within 1% of the range from a bound (saturation).
     """
-    returns, lengths, at_bounds = [], [], []
-    for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
-        env.action_space.seed(seed + k)
-        total, steps, done = 0.0, 0, False
-        while not done:
-            action = env.action_space.sample() if policy is None else policy.predict(obs, deterministic=deterministic)[0]
-            obs, reward, terminated, truncated, info = env.step(action)
-            if "target_action" in info:
-                at_bounds.append(_at_bounds(info["target_action"], env.unwrapped.action_space))
-            total += float(reward)
-            steps += 1
-            done = terminated or truncated
-        returns.append(total)
-        lengths.append(steps)
+    envs = _copies(env, min(num_envs, episodes), make_env)
+
+    def act(obs: np.ndarray, _: list[int], row_envs: list[gym.Env]) -> tuple[np.ndarray, None]:
+        if policy is not None:
+            return _predict(policy, obs, deterministic), None
+        return np.stack([e.action_space.sample() for e in row_envs]), None
+
+    at_bounds: list[float] = []
+
+    def on_step(k: int, info: dict[str, Any]) -> None:
+        if "target_action" in info:
+            at_bounds.append(_at_bounds(info["target_action"], env.unwrapped.action_space))
+
+    records = run_episodes(envs, act, episodes, seed, on_step=on_step)
+    returns = [r["return"] for r in records]
     result = {"episodes": episodes, "seed": seed, "returns": returns, "return_mean": float(np.mean(returns)),
-              "return_std": float(np.std(returns)), "episode_lengths": lengths}
+              "return_std": float(np.std(returns)), "episode_lengths": [r["length"] for r in records]}
     if at_bounds:
         result["target_actions_at_bounds"] = float(np.mean(at_bounds))
     return result

@@ -176,7 +176,10 @@ class TransferMaps:
         target_spaces = (box_from_dict(target["observation_space"]), box_from_dict(target["action_space"]))
         if target_env is not None:
             check_target_env(target_env, target_spaces, f"{path} was made for target {target['env_id']}", CheckpointError)
-        config = transfer_config_from_dict(payload["config"])
+        saved = payload["config"]
+        if "num_envs" not in saved.get("eval", {}):  # saved before episodes ran side by side: they ran one at a time
+            saved = {**saved, "eval": {**saved.get("eval", {}), "num_envs": 1}}
+        config = transfer_config_from_dict(saved)
         n = payload["normalizers"]
         maps = cls.build(config, (box_from_dict(source["observation_space"]), box_from_dict(source["action_space"])), target_spaces,
                          Normalizer(n["source_mean"].numpy(), n["source_std"].numpy()),
@@ -344,10 +347,12 @@ def fit_seeds(
         from morphtransfer.wrapper import CrossDomainTransferWrapper
 
         episodes = base.selection.target_return_episodes
+        make_env = tgt.env_factory()
 
         def target_return(k: int, member: TransferModel) -> float:
             scored = CrossDomainTransferWrapper(scoring_env, maps_of(k, member))  # the maps being trained, seen by the policy
-            return evaluate_transfer(scored, policy, episodes=episodes, seed=base.eval.seed + 7919, progress=False)["return_mean"]
+            return evaluate_transfer(scored, policy, episodes=episodes, seed=base.eval.seed + 7919, progress=False,
+                                     num_envs=base.eval.num_envs if make_env else 1, make_env=make_env)["return_mean"]
 
     def members() -> list[TransferMaps]:
         return [maps_of(k, model if len(seeds) == 1 else model.member(k)) for k in range(len(seeds))]

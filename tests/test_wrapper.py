@@ -145,6 +145,7 @@ def test_committed_checkpoints_of_the_earlier_format_still_load():
     assert torch.load(run / "model.pt", weights_only=True)["format"] == "morphtransfer.CrossDomainTransferWrapper"
     env = CrossDomainTransferWrapper.load(run / "model.pt", gym.make("MorphTransfer/Swimmer4Link-v0"))
     assert env.config.method == "ecc-prior" and env.selection["criterion"] == "unpaired"
+    assert env.config.eval.num_envs == 1  # its results were evaluated one episode at a time
     from morphtransfer.zoo import load_policy
 
     policy = load_policy("MorphTransfer/Swimmer-v0")

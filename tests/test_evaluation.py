@@ -1,0 +1,69 @@
+"""Episodes run side by side (``num_envs``) are the episodes one env runs."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from morphtransfer import CrossDomainTransferWrapper, evaluate_transfer, load_transfer_config
+from morphtransfer.data import Normalizer
+from morphtransfer.evaluation import evaluate_in_env
+from morphtransfer.maps import FunctionMaps, TransferMaps
+from morphtransfer_envs.synthetic import PointMassController, find_linear_env
+from tests.helpers import SOURCE_ID, TARGET_ID, spaces, tiny_config
+
+
+def true_maps() -> tuple[CrossDomainTransferWrapper, FunctionMaps]:
+    """The synthetic pair's known correspondence as plain numpy maps (no batched matmul rounding)."""
+    env = gym.make(TARGET_ID)
+    lin = find_linear_env(env)
+    maps = FunctionMaps(spaces(SOURCE_ID), spaces(TARGET_ID), lin.true_source_state, lambda x, a: lin.true_target_action(a))
+    return CrossDomainTransferWrapper(env, maps), maps
+
+
+def test_transferred_episodes_side_by_side_equal_one_at_a_time():
+    wrapper, _ = true_maps()
+    policy = PointMassController()
+    one = evaluate_transfer(wrapper, policy, episodes=5, seed=100, progress=False)
+    three = evaluate_transfer(wrapper, policy, episodes=5, seed=100, progress=False, num_envs=3, make_env=lambda: gym.make(TARGET_ID))
+    assert one["returns"] == three["returns"] and one["episode_lengths"] == three["episode_lengths"]
+    np.testing.assert_allclose(one["alignment_l2_per_step"], three["alignment_l2_per_step"], atol=1e-12)  # ~0: the true G
+    assert len(set(one["returns"])) == 5  # five different episodes, each reset with its own seed
+
+
+def test_one_env_evaluation_is_the_wrappers_own_loop_with_sampled_actions():
+    source, target = spaces(SOURCE_ID), spaces(TARGET_ID)
+    norm = lambda box: Normalizer(np.zeros(box.shape, np.float32), np.ones(box.shape, np.float32))  # noqa: E731
+    maps = TransferMaps.build(tiny_config(), source, target, norm(source[0]), norm(target[0]))
+    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), maps, deterministic_actions=False)
+    policy = PointMassController()
+    returns = []
+    for k in range(3):  # the wrapper's reset/step, as a user runs it
+        obs, _ = wrapper.reset(seed=7 + k)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = wrapper.step(policy.predict(obs)[0])
+            total, done = total + float(reward), terminated or truncated
+        returns.append(total)
+    assert evaluate_transfer(wrapper, policy, episodes=3, seed=7, progress=False)["returns"] == returns
+    batched = evaluate_transfer(wrapper, policy, episodes=3, seed=7, progress=False, num_envs=3, make_env=lambda: gym.make(TARGET_ID))
+    np.testing.assert_allclose(batched["returns"], returns, rtol=1e-4)  # the same noise; batched H rounds differently
+
+
+def test_random_and_policy_rollouts_side_by_side():
+    make = lambda: gym.make(SOURCE_ID)  # noqa: E731
+    for policy in (None, PointMassController()):
+        one = evaluate_in_env(make(), policy, episodes=4, seed=3)
+        two = evaluate_in_env(make(), policy, episodes=4, seed=3, num_envs=2, make_env=make)
+        assert one["returns"] == two["returns"] and one["episode_lengths"] == two["episode_lengths"]
+
+
+def test_side_by_side_needs_a_way_to_make_envs_and_a_valid_count():
+    wrapper, _ = true_maps()
+    with pytest.raises(ValueError, match="make_env"):
+        evaluate_transfer(wrapper, PointMassController(), episodes=2, progress=False, num_envs=2)
+    with pytest.raises(ValueError, match="num_envs"):
+        evaluate_in_env(gym.make(SOURCE_ID), None, episodes=2, num_envs=0)
+    with pytest.raises(ValueError, match="eval.num_envs"):
+        load_transfer_config(None, overrides=["eval.num_envs=0"])
