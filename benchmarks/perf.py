@@ -64,11 +64,11 @@ def spaces(obs_dim: int, act_dim: int):
     return gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32), gym.spaces.Box(-1.0, 1.0, (act_dim,), np.float32)
 
 
-def library_loop(steps: int, batch: int, members: int, n: int = 50_000) -> dict[str, float]:
+def library_loop(steps: int, batch: int, members: int, n: int = 50_000, fused_adam: bool = False) -> dict[str, float]:
     """Gradient steps/s of fit_maps' two ecc phases (all K members at once), inverse models excluded."""
     config = load_transfer_config("halfcheetah-3leg", overrides=[
         "inverse_dynamics.steps=1", "train.iterations=1", f"train.phase1_steps={steps}", f"train.phase2_steps={steps}",
-        f"train.batch_size={batch}", f"train.select_every={max(1, steps // 2)}"])
+        f"train.batch_size={batch}", f"train.select_every={max(1, steps // 2)}", f"train.fused_adam={fused_adam}"])
     seeds = list(range(members))
     model = build_model(config, spaces(19, 6), spaces(25, 9), seeds)
     data = [(random_transitions(n, 19, 6, s), random_transitions(n, 25, 9, 100 + s)) for s in seeds]
@@ -302,8 +302,9 @@ def main() -> None:
             n = steps if batch == 32 else max(10, steps // 4)  # batch 256 is ~3x slower a step
             bare = bare_loop(n, batch)
             lib = {k: library_loop(n, batch, k) for k in (1, 2, 5)}
-            for k, rates in lib.items():
-                rows.append({"batch": batch, "seeds": k,
+            fused = {k: library_loop(n, batch, k, fused_adam=True) for k in (1, 5)}
+            for (k, rates), adam in [(item, "default") for item in lib.items()] + [(item, "fused") for item in fused.items()]:
+                rows.append({"batch": batch, "seeds": k, "adam": adam,
                              "library_phase1": rates["phase1"], "library_phase2": rates["phase2"],
                              "bare_phase1": bare["phase1"], "bare_phase2": bare["phase2"],
                              "library_time_over_bare": (bare["phase1"] / rates["phase1"] + bare["phase2"] / rates["phase2"]) / 2,

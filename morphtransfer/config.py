@@ -273,6 +273,10 @@ class TrainConfig:
             as the paper; ``"l1"``: as the public code, deterministic inverse models
             (trained with L1 on their mean) and the L1 distance between their mean
             and the action map's mean.
+        fused_adam: every optimiser of the fit as torch's fused Adam kernel: the same
+            update, rounded differently; faster where the per-tensor update overhead
+            counts (benchmarks/RESULTS.md). Off by default, so that the committed
+            results rerun to the digit.
     """
 
     iterations: int = 3
@@ -290,6 +294,7 @@ class TrainConfig:
     loss_reduction: str = "mean"
     effect_loss: str = "kl"
     threads: int = 1  # torch threads (0: torch's default); 1 measured best beside other work (benchmarks/RESULTS.md)
+    fused_adam: bool = False
 
     def __post_init__(self) -> None:
         _check_range("train.iterations", self.iterations, 1)

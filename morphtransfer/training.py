@@ -118,7 +118,7 @@ def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, 
 def train_inverse_dynamics(
     model: InverseDynamics, data: Sequence[dict[str, torch.Tensor]], cfg: InverseDynamicsConfig, seeds: Sequence[int], name: str,
     noise: Sequence[torch.Generator] | None = None, progress: bool = True, log_every: int = 500,
-    scale: dict[str, Sequence[Normalizer]] | None = None,
+    scale: dict[str, Sequence[Normalizer]] | None = None, fused_adam: bool = False,
 ) -> list[dict]:
     """Fit T^inv with the reparameterised L1 objective (Eq. 8-9), then freeze it.
 
@@ -128,7 +128,7 @@ def train_inverse_dynamics(
     member's history and throughput.
     """
     sample = MemberSampler(data, cfg.batch_size, [torch.Generator().manual_seed(s) for s in seeds], scale)
-    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
+    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, fused=fused_adam or None)
     milestones = [int(f * cfg.steps) for f in cfg.lr_halve_at]
     schedule = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=milestones, gamma=0.5)
     bar = tqdm(range(cfg.steps), desc=f"inverse dynamics {name}", disable=not progress, dynamic_ncols=True)
@@ -232,11 +232,12 @@ def fit_maps(
     inverse_noise = None if options.deterministic_inverse else noise
     state_keys = {"x": source_norms, "x_next": source_norms}
     for k, r in enumerate(train_inverse_dynamics(model.inv_X, sx, config.inverse_dynamics, seeds, "source", inverse_noise, progress,
-                                                 scale=state_keys)):
+                                                 scale=state_keys, fused_adam=train.fused_adam)):
         reports[k].inverse_dynamics["source"] = r
     target_data = [{"x": t["y"], "a": t["u"], "x_next": t["y_next"]} for t in ty]
     for k, r in enumerate(train_inverse_dynamics(model.inv_Y, target_data, config.inverse_dynamics, [s + 1 for s in seeds], "target",
-                                                 inverse_noise, progress, scale={"x": target_norms, "x_next": target_norms})):
+                                                 inverse_noise, progress, scale={"x": target_norms, "x_next": target_norms},
+                                                 fused_adam=train.fused_adam)):
         reports[k].inverse_dynamics["target"] = r
 
     holdouts: list[Batch] = []
@@ -253,9 +254,10 @@ def fit_maps(
     del sx, ty, target_data  # the samplers hold what training reads
     opt_maps = torch.optim.Adam(
         [{"params": model.state_map_parameters()}, {"params": model.action_map_parameters()}],
-        lr=train.lr_maps, betas=tuple(train.adam_betas),
+        lr=train.lr_maps, betas=tuple(train.adam_betas), fused=train.fused_adam or None,
     )
-    opt_disc = torch.optim.Adam(model.discriminator_parameters(), lr=train.lr_discriminators, betas=tuple(train.adam_betas))
+    opt_disc = torch.optim.Adam(model.discriminator_parameters(), lr=train.lr_discriminators, betas=tuple(train.adam_betas),
+                                fused=train.fused_adam or None)
     action_dims = {"source": len(model.inv_X.low), "target": len(model.inv_Y.low)}
 
     rows = _member_rows(model)

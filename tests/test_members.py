@@ -81,3 +81,18 @@ def test_each_member_saves_and_loads_as_a_single_seed_model(tmp_path):
 def test_seeds_must_be_distinct():
     with pytest.raises(ValueError, match="distinct"):
         fit_seeds(SOURCE_ID, TARGET_ID, [1, 1], config=tiny_config(), progress=False)
+
+
+def test_fused_adam_is_the_same_update(alone_and_together):
+    """``train.fused_adam`` changes how Adam is computed, not what: in float64 the fit tracks the default one."""
+    alone, _, _ = alone_and_together
+    torch.set_num_threads(1)
+    previous = torch.get_default_dtype()
+    torch.set_default_dtype(torch.float64)
+    try:
+        fused = fit(SOURCE_ID, TARGET_ID, config=tiny_config(*STEPS, "train.fused_adam=true"), seed=1, progress=False)
+    finally:
+        torch.set_default_dtype(previous)
+    np.testing.assert_allclose(curves(fused[1]), curves(alone[1][1]), rtol=1e-6)
+    inverse = [[h["loss"] for h in r.inverse_dynamics["source"]["history"]] for r in (fused[1], alone[1][1])]
+    np.testing.assert_allclose(*inverse, rtol=1e-6)
