@@ -84,6 +84,20 @@ def cmd_pairs(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_pairing(args: argparse.Namespace) -> int:
+    """Print the action prior derived from the two robots' MuJoCo models, why, and as YAML."""
+    from morphtransfer.domains import as_domain
+    from morphtransfer.pairing import derive_action_prior
+
+    pair = _pair(args)
+    derived = derive_action_prior(*(as_domain(env_id, role).make_env(role) for role, env_id in
+                                    (("source", pair.source_id), ("target", pair.target_id))))
+    print(derived.report())
+    prior = dataclasses.asdict(derived.prior)
+    print("\n# for the pair's config:\naction_prior:\n" + "".join(f"  {k}: {v}\n" for k, v in prior.items() if v), end="")
+    return 0
+
+
 def _minari_id(pair: morphtransfer_envs.Pair, role: str) -> str:
     return f"morphtransfer/{pair.name}-{role}-v0"
 
@@ -203,11 +217,14 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
     from morphtransfer.domains import as_domain, with_env
     from morphtransfer.maps import fit_seeds
 
-    env = as_domain(pair.target_id, "target").env
-    targets = [with_env(as_domain(t, "target"), env) for _, t in data]
+    envs = {role: as_domain(env_id, role).env for role, env_id in (("source", pair.source_id), ("target", pair.target_id))}
+    sources = [with_env(as_domain(s, "source"), envs["source"]) for s, _ in data]  # the envs: for evaluation and a derived action prior
+    targets = [with_env(as_domain(t, "target"), envs["target"]) for _, t in data]
     start = time.time()
-    members = fit_seeds([s for s, _ in data], targets, [c.seed for c in configs], config=configs[0], policy=policy)
+    members = fit_seeds(sources, targets, [c.seed for c in configs], config=configs[0], policy=policy)
     seconds = time.time() - start
+    if members[0][1].action_prior.get("report"):
+        print("action prior derived from the robots' models:\n" + "\n".join(members[0][1].action_prior["report"]))
     for (maps, report), out in zip(members, outs):
         maps.save(out)
         print(f"wrote {out} (seed {maps.config.seed}; selection: {report.selection})")
@@ -295,6 +312,8 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     for (maps, report), folder in zip(members, folders):
         wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), maps)
         extra = {"fit_seconds": round(fit_seconds, 1), "seeds_fitted_together": len(members), "throughput": report.throughput}
+        if report.action_prior:
+            extra["action_prior"] = report.action_prior
         summaries.append(_evaluate(pair, wrapper, policy, maps.config, folder, baselines, extra))
     if seeds is not None:
         returns = [s["transfer"]["return_mean"] for s in summaries]
@@ -342,6 +361,12 @@ def build_parser() -> argparse.ArgumentParser:
         return p
 
     sub.add_parser("pairs", help="list the registered pairs and their dims").set_defaults(func=cmd_pairs)
+
+    p = sub.add_parser("pairing", help="derive the action prior (which motor copies which) from the robots' MuJoCo models")
+    p.add_argument("pair", nargs="?", help="pair name; leave out to give --source and --target")
+    p.add_argument("--source", metavar="DOMAIN", help="source env (ID or module:factory)")
+    p.add_argument("--target", metavar="DOMAIN", help="target env (ID or module:factory)")
+    p.set_defaults(func=cmd_pairing)
 
     p = pair_command("collect", "collect the unpaired random-action datasets of a pair")
     p.add_argument("--out", required=True, help="folder for source.npz and target.npz (or the Minari datasets)")

@@ -359,20 +359,34 @@ class ActionPriorConfig:
     ``source_to_target[i]`` is the source actuator whose command the target's
     actuator ``i`` copies (``u_i = a_k``, rescaled between the two boxes), and
     ``target_to_source[j]`` the target actuator that source actuator ``j`` copies.
-    Empty lists: no prior. Only methods that say so (``ecc-prior``) use it: it is
-    knowledge about the morphologies the paper's method does not assume, taken from
-    the public code's first phase ("copy the nearest joint").
+    ``*_signs`` (``+1``/``-1`` per entry; empty: all ``+1``) mirror a copy within the
+    box, for a joint that turns the other way (opposite axis, negated range).
+    Empty lists: no prior; a method that needs one then derives it from the robots'
+    MuJoCo models (:mod:`morphtransfer.pairing`). Only methods that say so
+    (``ecc-prior``) use it: it is knowledge about the morphologies the paper's method
+    does not assume, taken from the public code's first phase ("copy the nearest joint").
     """
 
     source_to_target: list[int] = field(default_factory=list)
     target_to_source: list[int] = field(default_factory=list)
+    source_to_target_signs: list[int] = field(default_factory=list)
+    target_to_source_signs: list[int] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         for name in ("source_to_target", "target_to_source"):
             for i in getattr(self, name):
                 _check_range(f"action_prior.{name}", i, 0)
+            signs = getattr(self, f"{name}_signs")
+            if signs and len(signs) != len(getattr(self, name)):
+                raise ValueError(f"action_prior.{name}_signs has {len(signs)} entries for {len(getattr(self, name))} in {name}")
+            if any(s not in (1, -1) for s in signs):
+                raise ValueError(f"action_prior.{name}_signs: each entry is 1 or -1, got {signs}")
         if bool(self.source_to_target) != bool(self.target_to_source):
             raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")
+
+    def signs(self, name: str) -> list[int]:
+        """The signs of ``name`` (``"source_to_target"`` or ``"target_to_source"``), ``+1`` where none are given."""
+        return list(getattr(self, f"{name}_signs")) or [1] * len(getattr(self, name))
 
     @property
     def given(self) -> bool:

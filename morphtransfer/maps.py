@@ -307,9 +307,10 @@ def fit_seeds(
     if not seeds or len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds must be distinct and at least one, got {seeds}")
     base = resolve_config(config, method)
-    configs = [dataclasses.replace(base, seed=s) for s in seeds]
     sources, targets = _per_member(source, "source", len(seeds)), _per_member(target, "target", len(seeds))
     src, tgt = sources[0], targets[0]
+    base, action_prior = _with_action_prior(base, src, tgt)
+    configs = [dataclasses.replace(base, seed=s) for s in seeds]
     scoring_env = None
     if base.selection.criterion == "target-return":
         if policy is None:
@@ -367,8 +368,35 @@ def fit_seeds(
     out = []
     for maps, report in zip(members(), reports):
         maps.selection = dict(report.selection)
+        report.action_prior = dict(action_prior)
         out.append((maps, report))
     return out
+
+
+def _with_action_prior(config: TransferConfig, source: Domain, target: Domain) -> tuple[TransferConfig, dict[str, Any]]:
+    """``config`` with the action prior its method needs (given, or derived from the robots' MuJoCo models), and how it was found."""
+    if not get_method(config.method).needs_action_prior:
+        return config, {}
+    if config.action_prior.given:
+        return config, {"found_by": "given in the config"}
+    from morphtransfer.pairing import derive_action_prior
+
+    robots = []
+    for role, domain in (("source", source), ("target", target)):
+        if domain.env is None:
+            raise ValueError(f"method {config.method!r} needs an action prior: none is given, and the {role} domain is data "
+                             f"alone ({domain.name}), so it cannot be derived from the robot's model; give action_prior in "
+                             f"the config or the {role} env")
+        robots.append(domain.make_env(role))
+    try:
+        derived = derive_action_prior(*robots)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"method {config.method!r} needs an action prior: none is given, and it cannot be derived ({exc})") from exc
+    finally:
+        for robot, domain in zip(robots, (source, target)):
+            if robot is not domain.env:  # made here, not the caller's instance
+                robot.close()
+    return dataclasses.replace(config, action_prior=derived.prior), derived.as_dict()
 
 
 def _per_member(domain: DomainLike | Sequence[DomainLike], role: str, members: int) -> list[Domain]:

@@ -41,6 +41,8 @@ class TransferModel(nn.Module):
             # Not saved in the state dict: they come from the config, which checkpoints hold.
             self.register_buffer("_prior_u_index", torch.as_tensor(action_prior.source_to_target, dtype=torch.long), persistent=False)
             self.register_buffer("_prior_a_index", torch.as_tensor(action_prior.target_to_source, dtype=torch.long), persistent=False)
+            self.register_buffer("_prior_u_mirror", torch.as_tensor(action_prior.signs("source_to_target")) < 0, persistent=False)
+            self.register_buffer("_prior_a_mirror", torch.as_tensor(action_prior.signs("target_to_source")) < 0, persistent=False)
         k = members
         self.F = StateMap(x_dim, y_dim, nets.map_hidden, k)
         self.G = StateMap(y_dim, x_dim, nets.map_hidden, k)
@@ -63,12 +65,12 @@ class TransferModel(nn.Module):
         return one
 
     def prior_target_action(self, a: torch.Tensor) -> torch.Tensor:
-        """H0(a): each target actuator copies its source actuator, rescaled between the boxes."""
-        return _copy_actuators(a, self._prior_u_index, self.inv_X, self.inv_Y)
+        """H0(a): each target actuator copies its source actuator, rescaled between the boxes (mirrored where its sign is -1)."""
+        return _copy_actuators(a, self._prior_u_index, self._prior_u_mirror, self.inv_X, self.inv_Y)
 
     def prior_source_action(self, u: torch.Tensor) -> torch.Tensor:
-        """P0(u): each source actuator copies its target actuator, rescaled between the boxes."""
-        return _copy_actuators(u, self._prior_a_index, self.inv_Y, self.inv_X)
+        """P0(u): each source actuator copies its target actuator, rescaled between the boxes (mirrored where its sign is -1)."""
+        return _copy_actuators(u, self._prior_a_index, self._prior_a_mirror, self.inv_Y, self.inv_X)
 
     def state_map_parameters(self) -> list[nn.Parameter]:
         """Parameters of the state maps F and G."""
@@ -83,12 +85,13 @@ class TransferModel(nn.Module):
         return list(self.D_X.parameters()) + list(self.D_Y.parameters())
 
 
-def _copy_actuators(action: torch.Tensor, index: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
-    """``out_i = action[index_i]`` mapped from ``from_box``'s action box to ``to_box``'s.
+def _copy_actuators(action: torch.Tensor, index: torch.Tensor, mirror: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
+    """``out_i = action[index_i]`` mapped from ``from_box``'s action box to ``to_box``'s, flipped where ``mirror_i``.
 
     The boxes are those of the domains' inverse models (their ``low``/``high`` buffers).
     """
     unit = (action[..., index] - from_box.low[index]) / (from_box.high[index] - from_box.low[index])
+    unit = torch.where(mirror, 1.0 - unit, unit)
     return to_box.low + unit * (to_box.high - to_box.low)
 
 

@@ -50,6 +50,7 @@ class FitReport:
     selection: dict = field(default_factory=dict)
     throughput: list[dict] = field(default_factory=list)
     inverse_dynamics: dict = field(default_factory=dict)
+    action_prior: dict = field(default_factory=dict)  #: the pairing a method with a prior used, and how it was found
 
 
 class MemberSampler:

@@ -1,0 +1,108 @@
+"""The action pairing read off the robots' MuJoCo models (morphtransfer.pairing)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import pytest
+import torch
+
+from morphtransfer import fit, load_transfer_config
+from morphtransfer.config import ActionPriorConfig
+from morphtransfer.pairing import derive_action_prior, motors
+from morphtransfer_envs.morphologies._spec import load_stock, move_actuators_to_end
+from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
+from tests.test_action_prior import build
+
+PAIRS = {"halfcheetah-3leg": ("MorphTransfer/HalfCheetah-v0", "MorphTransfer/HalfCheetah3Leg-v0"),
+         "swimmer-4link": ("MorphTransfer/Swimmer-v0", "MorphTransfer/Swimmer4Link-v0"),
+         "ant-5leg": ("MorphTransfer/Ant-v0", "MorphTransfer/Ant5Leg-v0")}
+
+
+def derived(pair: str):
+    source, target = PAIRS[pair]
+    return derive_action_prior(gym.make(source), gym.make(target))
+
+
+def test_the_three_leg_cheetah_gets_the_hand_written_table():
+    d, hand = derived("halfcheetah-3leg"), load_transfer_config("halfcheetah-3leg").action_prior
+    assert d.prior.source_to_target == hand.source_to_target and d.prior.target_to_source == hand.target_to_source
+    assert set(d.prior.source_to_target_signs + d.prior.target_to_source_signs) == {1}  # every hinge turns about y alike
+    assert "no partner of its own" in d.target_matches[3].why  # the second back leg copies the back leg
+
+
+def test_the_swimmers_new_last_joint_copies_the_nearest_joint_not_the_first():
+    """Kinematics put motor3 next to motor2; the hand-written table copies motor1 (a choice made from returns)."""
+    d, hand = derived("swimmer-4link"), load_transfer_config("swimmer-4link").action_prior
+    assert d.prior.source_to_target == [0, 1, 1] and hand.source_to_target == [0, 1, 0]
+    assert d.prior.target_to_source == hand.target_to_source == [0, 1]
+
+
+def test_the_five_leg_ant_pairs_legs_by_where_they_sit_and_mirrors_a_mirrored_ankle():
+    d, hand = derived("ant-5leg"), load_transfer_config("ant-5leg").action_prior
+    # legs 4, 1, 2 (action pairs 0-1, 2-3, 4-5) keep their own, as in the hand-written table
+    assert d.prior.source_to_target[:6] == hand.source_to_target[:6] == [0, 1, 2, 3, 4, 5]
+    # the turned back leg (171 deg) is nearer the stock leg 2 (135) than leg 3 (225); leg 5 (243) takes leg 3
+    assert d.prior.source_to_target[6:] == [4, 5, 6, 7] and d.prior.target_to_source[6:] == [8, 9]
+    # leg 5 is built from leg 4, whose ankle turns the other way from leg 3's: copied mirrored
+    assert d.prior.source_to_target_signs == [1] * 9 + [-1] and d.prior.target_to_source_signs == [1] * 7 + [-1]
+
+
+def test_a_users_robot_with_reordered_and_reversed_motors_is_read_exactly():
+    """A stock cheetah whose back-leg motors come last and whose fshin motor pushes the other way."""
+    spec = load_stock("half_cheetah.xml")
+    move_actuators_to_end(spec, ["bthigh", "bshin", "bfoot"])
+    spec.actuator("fshin").gear = -spec.actuator("fshin").gear
+    edited = spec.compile()
+    stock = gym.make("MorphTransfer/HalfCheetah-v0").unwrapped.model
+    assert [m.name for m in motors(edited)] == ["fthigh", "fshin", "ffoot", "bthigh", "bshin", "bfoot"]
+    d = derive_action_prior(stock, edited)
+    assert d.prior.source_to_target == [3, 4, 5, 0, 1, 2] and d.prior.target_to_source == [3, 4, 5, 0, 1, 2]
+    assert d.prior.source_to_target_signs == [1, -1, 1, 1, 1, 1] and d.prior.target_to_source_signs == [1, 1, 1, 1, -1, 1]
+
+
+def test_a_mirrored_copy_flips_the_command_within_the_box():
+    model = build(ActionPriorConfig(source_to_target=[1, 0, 0], target_to_source=[2, 0], source_to_target_signs=[1, -1, 1],
+                                    target_to_source_signs=[-1, 1]))
+    # u1 <- a0 = 0.5, 3/4 up its box, mirrored: 1/4 up [0, 1] ; the others as unmirrored
+    assert model.prior_target_action(torch.tensor([[0.5, -1.0]]))[0].tolist() == pytest.approx([-2.0, 0.25, 0.5])
+    # a0 <- u2 = -0.5 mirrored in [-1, 1]: 0.5
+    assert model.prior_source_action(torch.tensor([[2.0, 0.0, -0.5]]))[0].tolist() == pytest.approx([0.5, 1.0])
+
+
+def test_signs_are_checked():
+    with pytest.raises(ValueError, match="1 or -1"):
+        ActionPriorConfig(source_to_target=[0], target_to_source=[0], source_to_target_signs=[2])
+    with pytest.raises(ValueError, match="2 entries for 1"):
+        ActionPriorConfig(source_to_target=[0], target_to_source=[0], target_to_source_signs=[1, 1])
+
+
+#: a swimmer fit of seconds: what is checked is which table it used, not how well it transfers
+SMALL_FIT = ["method=ecc-prior", "data.episodes=2", "data.max_episode_steps=50", "data.workers=1", "inverse_dynamics.steps=20",
+             "train.iterations=1", "train.phase1_steps=10", "train.phase2_steps=10", "train.log_every=10", "train.select_every=10"]
+
+
+def test_a_fit_without_a_table_derives_it_and_says_so():
+    maps, report = fit(*PAIRS["swimmer-4link"], config=load_transfer_config(None, overrides=SMALL_FIT), progress=False)
+    assert report.action_prior["found_by"].startswith("derived from the MuJoCo models")
+    assert maps.config.action_prior.source_to_target == [0, 1, 1]  # saved with the maps: the checkpoint says what was used
+    given = load_transfer_config("swimmer-4link", overrides=SMALL_FIT)
+    maps, report = fit(*PAIRS["swimmer-4link"], config=given, progress=False)
+    assert report.action_prior == {"found_by": "given in the config"} and maps.config.action_prior.source_to_target == [0, 1, 0]
+
+
+def test_robots_that_are_not_mujoco_models_need_a_table():
+    no_prior = tiny_config("method=ecc-prior", "action_prior.source_to_target=[]", "action_prior.target_to_source=[]")
+    with pytest.raises(ValueError, match="needs an action prior.*not a MuJoCo model"):
+        fit(SOURCE_ID, TARGET_ID, config=no_prior, progress=False)
+
+
+def test_the_pairing_command_prints_a_table_the_config_reads(capsys):
+    import yaml
+
+    from morphtransfer.cli import main
+
+    assert main(["pairing", "swimmer-4link"]) == 0
+    out = capsys.readouterr().out
+    table = yaml.safe_load(out[out.index("action_prior:"):])["action_prior"]
+    assert ActionPriorConfig(**table) == derived("swimmer-4link").prior
+    assert main(["pairing", "pointmass-linear"]) == 2 and "not a MuJoCo model" in capsys.readouterr().err
