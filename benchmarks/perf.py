@@ -10,6 +10,8 @@ Side by side, in one run:
   logging, NaN checks and selection) against a bare PyTorch loop doing the same
   forward/backward work on the same networks, at batch 32 and 256; and the library's
   loop with K = 1, 2, 5 seeds batched (the cost of a seed);
+* optimiser: the bare loop with torch's default Adam, its fused kernel (``train.fused_adam``)
+  and ``torch.compile``'d losses (compile time apart);
 * torch threads: the loop with 1 and 2 threads, alone and beside a busy process;
 * collection: transitions/s of ``collect`` against a bare ``env.step`` loop on the same
   env in one process, with 1 and 2 workers;
@@ -81,8 +83,12 @@ def library_loop(steps: int, batch: int, members: int, n: int = 50_000, fused_ad
     return {"phase1": rates["phase1"], "phase2": rates["phase2"]}
 
 
-def bare_loop(steps: int, batch: int, n: int = 50_000) -> dict[str, float]:
-    """The same networks and terms as ecc's phases, in the plainest loop: sample, forward, backward, step."""
+def bare_loop(steps: int, batch: int, n: int = 50_000, fused_adam: bool = False, compiled: bool = False) -> dict[str, float]:
+    """The same networks and terms as ecc's phases, in the plainest loop: sample, forward, backward, step.
+
+    ``compiled``: the loss functions through ``torch.compile`` (its compile time, the
+    first 10 steps of each phase, is reported apart and left out of the rate).
+    """
     from morphtransfer import losses
 
     config = load_transfer_config("halfcheetah-3leg")
@@ -91,32 +97,59 @@ def bare_loop(steps: int, batch: int, n: int = 50_000) -> dict[str, float]:
     sx, ty = domain_tensors(src, tgt)
     X, A, XN, Y, U, YN = sx["x"], sx["a"], sx["x_next"], ty["y"], ty["u"], ty["y_next"]
     m.inv_X.freeze(), m.inv_Y.freeze()
-    opt = torch.optim.Adam(m.state_map_parameters() + m.action_map_parameters(), lr=1e-4, betas=(0.5, 0.999))
-    opt_d = torch.optim.Adam(m.discriminator_parameters(), lr=1e-3, betas=(0.5, 0.999))
+    fused = fused_adam or None
+    opt = torch.optim.Adam(m.state_map_parameters() + m.action_map_parameters(), lr=1e-4, betas=(0.5, 0.999), fused=fused)
+    opt_d = torch.optim.Adam(m.discriminator_parameters(), lr=1e-3, betas=(0.5, 0.999), fused=fused)
     gen = torch.Generator().manual_seed(0)
+
+    def discriminator_loss(x, y):
+        with torch.no_grad():
+            fx, gy = m.F(x), m.G(y)
+        return losses.adversarial_discriminator_loss(m.D_X(x), m.D_X(gy)) + losses.adversarial_discriminator_loss(m.D_Y(y), m.D_Y(fx))
+
+    def phase1_loss(x, y):
+        return 10 * (losses.adversarial_generator_loss(m.D_X(m.G(y))) + losses.adversarial_generator_loss(m.D_Y(m.F(x)))) + \
+            50 * losses.state_cycle_loss(x, m.G(m.F(x)), y, m.F(m.G(y)), per_dim=True)
+
+    def phase2_loss(x, a, xn, y, u, yn):
+        return 50 * (losses.effect_cycle_loss(*m.inv_Y(m.F(x), m.F(xn)), *m.H(x, a), per_dim=True)
+                     + losses.effect_cycle_loss(*m.inv_X(m.G(y), m.G(yn)), *m.P(y, u), per_dim=True))
+
+    if compiled:
+        discriminator_loss, phase1_loss, phase2_loss = (torch.compile(f) for f in (discriminator_loss, phase1_loss, phase2_loss))
+    warmup = 10 if compiled else 0
     out = {}
     for phase in ("phase1", "phase2"):
         start = time.perf_counter()
-        for _ in range(steps):
+        for i in range(steps + warmup):
+            if compiled and i == warmup:
+                out[f"{phase}_compile_s"], start = time.perf_counter() - start, time.perf_counter()
             ix, iy = torch.randint(0, n, (batch,), generator=gen), torch.randint(0, n, (batch,), generator=gen)
             x, a, xn, y, u, yn = X[ix][None], A[ix][None], XN[ix][None], Y[iy][None], U[iy][None], YN[iy][None]
             if phase == "phase1":
-                with torch.no_grad():
-                    fx, gy = m.F(x), m.G(y)
-                d = losses.adversarial_discriminator_loss(m.D_X(x), m.D_X(gy)) + losses.adversarial_discriminator_loss(m.D_Y(y), m.D_Y(fx))
+                d = discriminator_loss(x, y)
                 opt_d.zero_grad(set_to_none=True)
                 d.sum().backward()
                 opt_d.step()
-                loss = 10 * (losses.adversarial_generator_loss(m.D_X(m.G(y))) + losses.adversarial_generator_loss(m.D_Y(m.F(x)))) + \
-                    50 * losses.state_cycle_loss(x, m.G(m.F(x)), y, m.F(m.G(y)), per_dim=True)
+                loss = phase1_loss(x, y)
             else:
-                loss = 50 * (losses.effect_cycle_loss(*m.inv_Y(m.F(x), m.F(xn)), *m.H(x, a), per_dim=True)
-                             + losses.effect_cycle_loss(*m.inv_X(m.G(y), m.G(yn)), *m.P(y, u), per_dim=True))
+                loss = phase2_loss(x, a, xn, y, u, yn)
             opt.zero_grad(set_to_none=True)
             loss.sum().backward()
             opt.step()
         out[phase] = steps / (time.perf_counter() - start)
     return out
+
+
+def optimizer_rows(steps: int, compile_too: bool) -> list[dict]:
+    """The bare loop at batch 32 with torch's default Adam, its fused kernel and torch.compile'd losses."""
+    rows = []
+    variants = [("default Adam", {}), ("fused Adam", {"fused_adam": True})] + ([("torch.compile", {"compiled": True})] if compile_too else [])
+    for name, kw in variants:
+        r = bare_loop(steps, 32, **kw)
+        rows.append({"bare loop": name, "phase1": r["phase1"], "phase2": r["phase2"],
+                     "compile_s": r.get("phase1_compile_s", 0.0) + r.get("phase2_compile_s", 0.0)})
+    return rows
 
 
 def _busy(stop) -> None:
@@ -285,7 +318,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--short", action="store_true", help="few steps and episodes: every table, in about a minute")
     parser.add_argument("--json", type=Path, help="write the measurements here")
-    parser.add_argument("--skip", action="append", default=[], choices=["loop", "threads", "collection", "evaluation", "memory"])
+    parser.add_argument("--skip", action="append", default=[],
+                        choices=["loop", "optimizer", "threads", "collection", "evaluation", "memory"])
     parser.add_argument("--memory-child", nargs=4, type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.memory_child:
@@ -310,6 +344,8 @@ def main() -> None:
                              "library_time_over_bare": (bare["phase1"] / rates["phase1"] + bare["phase2"] / rates["phase2"]) / 2,
                              "time_over_1_seed": (lib[1]["phase1"] / rates["phase1"] + lib[1]["phase2"] / rates["phase2"]) / 2})
         tables["mapping loop (gradient steps/s; a step trains every seed)"] = rows
+    if "optimizer" not in args.skip:  # torch.compile's ~1 min of compiling stays out of the short mode
+        tables["bare loop at batch 32: optimiser and torch.compile (gradient steps/s)"] = optimizer_rows(steps, not args.short)
     if "threads" not in args.skip:
         tables["torch threads, batch 32, 1 seed"] = threads_rows(steps)
     if "collection" not in args.skip:

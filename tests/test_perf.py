@@ -15,7 +15,7 @@ def test_perf_short_mode_prints_every_table(tmp_path):
     result = subprocess.run([sys.executable, str(REPO / "benchmarks" / "perf.py"), "--short", "--json", str(out)],
                             capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-2000:]
-    for title in ("mapping loop", "torch threads", "collection", "evaluation", "memory"):
+    for title in ("mapping loop", "bare loop at batch 32", "torch threads", "collection", "evaluation", "memory"):
         assert f"### {title}" in result.stdout
     tables = json.loads(out.read_text())["tables"]
     loop = next(rows for name, rows in tables.items() if name.startswith("mapping loop"))
@@ -23,3 +23,6 @@ def test_perf_short_mode_prints_every_table(tmp_path):
     assert all(r["library_phase1"] > 0 and r["bare_phase1"] > 0 for r in loop)
     collection = tables["collection (transitions/s)"]
     assert len(collection) == 6 and all(r["collect_w1_per_s"] > 0 for r in collection)
+    assert {r["adam"] for r in loop} == {"default", "fused"}
+    evaluation = tables["evaluation (env steps/s)"]
+    assert len(evaluation) == 3 and all(r["library_2_envs_steps_per_s"] > 0 for r in evaluation)

@@ -14,9 +14,13 @@ def three_leg_cheetah() -> mujoco.MjSpec:
     """HalfCheetah with a second back leg (``bthigh2``, ``bshin2``, ``bfoot2``).
 
     The new leg is an exact copy of the back leg (same joint ranges, stiffness,
-    damping and motor gears 120/90/60) hung from the same point of the torso; the two
-    back legs are splayed to +-``BACK_LEG_SPLAY`` in y. The stock model's
-    ``settotalmass="14"`` keeps the total mass at 14. Actuator order:
+    damping and motor gears 120/90/60); the two back legs are splayed to
+    +-``BACK_LEG_SPLAY`` in y. The copy is attached at a frame placed at the back hip,
+    and ``attach_body`` keeps the copied body's own offset from the torso (-0.5, 0, 0)
+    on top of it, so its hip sits at x = -1.0 from the torso's centre: 0.5 m behind the
+    back hip and past the torso's end, where the public code hangs it at the back hip
+    itself. The registered v0 env is this body (every committed result ran on it).
+    The stock model's ``settotalmass="14"`` keeps the total mass at 14. Actuator order:
     bthigh, bshin, bfoot, bthigh2, bshin2, bfoot2, fthigh, fshin, ffoot.
     """
     spec = load_stock("half_cheetah.xml")
