@@ -5,7 +5,7 @@
     python benchmarks/summarize.py --check    # exit 1 if a committed table is out of date (a test runs this)
 
 Inputs: ``results/*/results.json`` (what ``morphtransfer transfer PAIR --seed S --out
-results/NAME`` wrote), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
+results/NAME`` wrote), ``results/batched/*/`` (``--seeds 0-4``), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
 ``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``). A table sits in a
 Markdown file between ``<!-- summarize:NAME -->`` and ``<!-- /summarize -->``.
 """
@@ -115,7 +115,21 @@ def synthetic_table() -> list[str]:
     return out
 
 
-TABLES = {"runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
+def batched_table() -> list[str]:
+    """The batched K-seed runs (``results/batched/*``): per seed and over seeds, with the action prior each used."""
+    out = ["| run | pair | action prior | per-seed mean returns | mean ± std over seeds | fit time |", "|---|---|---|---|---|---|"]
+    for path in sorted((RESULTS / "batched").glob("*/results.json")):
+        r = json.loads(path.read_text())
+        first = json.loads((path.parent / f"seed{r['seeds'][0]}" / "results.json").read_text())
+        found = first.get("action_prior", {}).get("found_by", "given in the config")  # runs before derivation: the pair's table
+        prior = "derived from the MuJoCo models" if found.startswith("derived") else "hand-written (pair config)"
+        per_seed = " / ".join(f"{m['return_mean']:.1f}" for m in r["per_seed"])
+        out.append(f"| {path.parent.name} | {r['pair']} | {prior} | {per_seed} (seeds {', '.join(map(str, r['seeds']))}) | "
+                   f"{r['over_seeds']['return_mean']:.1f} ± {r['over_seeds']['return_std']:.1f} | {r['fit_seconds']:.0f} s |")
+    return out
+
+
+TABLES = {"batched": batched_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
 FILES = [REPO / "README.md", RESULTS / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 

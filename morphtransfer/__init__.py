@@ -20,7 +20,7 @@ Each robot can be given as a registered env ID, an env instance, an env factory,
 from morphtransfer.config import ActionPriorConfig, TransferConfig, load_transfer_config
 from morphtransfer.data import DatasetError, Transitions, collect
 from morphtransfer.evaluation import evaluate_transfer
-from morphtransfer.maps import CheckpointError, FunctionMaps, Maps, TransferMaps, fit, fit_seeds
+from morphtransfer.maps import CheckpointError, FunctionMaps, Maps, TransferMaps, fit, fit_members, fit_seeds
 from morphtransfer.methods import METHODS, get_method
 from morphtransfer.training import FitReport, TrainingDivergedError
 from morphtransfer.wrapper import CrossDomainTransferWrapper
@@ -43,6 +43,7 @@ __all__ = [
     "collect",
     "evaluate_transfer",
     "fit",
+    "fit_members",
     "fit_seeds",
     "get_method",
     "load_transfer_config",

@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from morphtransfer.config import TransferConfig, dataset_seeds, load_transfer_config, to_dict, transfer_config_from_dict
+from morphtransfer.config import ActionPriorConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict, transfer_config_from_dict
 from morphtransfer.data import DatasetError, Normalizer, Transitions, box_dict, box_from_dict, check_dims
 from morphtransfer.domains import Domain, DomainLike, as_domain
 from morphtransfer.methods import Method, TransferModel, get_method
@@ -203,11 +203,13 @@ def _member_batch(values: np.ndarray, device: torch.device) -> torch.Tensor:
 
 
 def build_model(config: TransferConfig, source_spaces: tuple[gym.spaces.Box, gym.spaces.Box],
-                target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], seeds: Sequence[int]) -> TransferModel:
-    """The networks of ``config.method`` for these spaces, one member per seed."""
+                target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], seeds: Sequence[int],
+                action_priors: Sequence[ActionPriorConfig] | None = None) -> TransferModel:
+    """The networks of ``config.method`` for these spaces, one member per seed (with its own action prior, if given)."""
     (obs, act), (tobs, tact) = source_spaces, target_spaces
     return get_method(config.method).build(obs.shape[0], act.low, act.high, tobs.shape[0], tact.low, tact.high, config.nets,
-                                           action_prior=config.action_prior, seeds=list(seeds))
+                                           action_prior=list(action_priors) if action_priors else config.action_prior,
+                                           seeds=list(seeds))
 
 
 def check_target_env(env: gym.Env, target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], made_for: str,
@@ -307,10 +309,41 @@ def fit_seeds(
     if not seeds or len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds must be distinct and at least one, got {seeds}")
     base = resolve_config(config, method)
-    sources, targets = _per_member(source, "source", len(seeds)), _per_member(target, "target", len(seeds))
+    return fit_members(source, target, [dataclasses.replace(base, seed=s) for s in seeds], policy=policy, init=init,
+                       progress=progress, device=device)
+
+
+def fit_members(
+    source: DomainLike | Sequence[DomainLike],
+    target: DomainLike | Sequence[DomainLike],
+    configs: Sequence[TransferConfig],
+    *,
+    policy: Any = None,
+    init: TransferMaps | None = None,
+    progress: bool = True,
+    device: str = "cpu",
+) -> list[tuple[TransferMaps, FitReport]]:
+    """Members of one batched fit that differ in their seed and their action prior, and in nothing else.
+
+    :func:`fit_seeds` is this with one config per seed; candidate joint pairings side by
+    side are this with one ``action_prior`` per member (the same seed: the same data,
+    initialisation and sampling, so that the pairing is all that differs). A member
+    without an ``action_prior`` whose method needs one gets the pairing derived from
+    the robots' MuJoCo models. Returns one ``(TransferMaps, FitReport)`` per config.
+    """
+    configs = list(configs)
+    if not configs:
+        raise ValueError("fit_members needs at least one config")
+    same = [{k: v for k, v in to_dict(c).items() if k not in ("seed", "action_prior")} for c in configs]
+    differing = sorted({k for d in same[1:] for k in d if d[k] != same[0][k]})
+    if differing:
+        raise ValueError(f"the members of one fit may differ only in seed and action_prior; these differ: {differing}")
+    seeds = [c.seed for c in configs]
+    sources, targets = _per_member(source, "source", len(configs)), _per_member(target, "target", len(configs))
     src, tgt = sources[0], targets[0]
-    base, action_prior = _with_action_prior(base, src, tgt)
-    configs = [dataclasses.replace(base, seed=s) for s in seeds]
+    priors = _with_action_priors(configs, src, tgt)
+    configs = [c for c, _ in priors]
+    base = configs[0]
     scoring_env = None
     if base.selection.criterion == "target-return":
         if policy is None:
@@ -323,14 +356,22 @@ def fit_seeds(
         _check_init(init, spaces)
     # Built before any data is collected: an unknown method or a prior that does not fit the dims fails here.
     # init's modules are copied themselves: they may be fixed, hand-made ones.
-    model = copy.deepcopy(init.model) if init is not None else build_model(base, *spaces, seeds).to(device)
+    priors_of_members = [c.action_prior for c in configs]
+    model = copy.deepcopy(init.model) if init is not None else build_model(base, *spaces, seeds, priors_of_members).to(device)
 
     d = base.data
     kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)
     data = []
+    collected: dict[tuple[int, int], Transitions] = {}  # members with the same domain and seed share one dataset
+
+    def transitions(domain: Domain, seed: int) -> Transitions:
+        if (id(domain), seed) not in collected:
+            collected[id(domain), seed] = domain.transitions(d.episodes, seed, **kw)
+        return collected[id(domain), seed]
+
     for c, src_k, tgt_k in zip(configs, sources, targets):
         source_seed, target_seed = dataset_seeds(c)
-        source_data, target_data = src_k.transitions(d.episodes, source_seed, **kw), tgt_k.transitions(d.episodes, target_seed, **kw)
+        source_data, target_data = transitions(src_k, source_seed), transitions(tgt_k, target_seed)
         source_data.check_spaces(*spaces[0], "source")
         target_data.check_spaces(*spaces[1], "target")
         if init is not None:  # the init's networks work in the init's normalised units
@@ -366,19 +407,30 @@ def fit_seeds(
         exc.maps = restored[0] if len(restored) == 1 else restored
         raise
     out = []
-    for maps, report in zip(members(), reports):
+    for maps, report, (_, found) in zip(members(), reports, priors):
         maps.selection = dict(report.selection)
-        report.action_prior = dict(action_prior)
+        report.action_prior = dict(found)
         out.append((maps, report))
     return out
 
 
-def _with_action_prior(config: TransferConfig, source: Domain, target: Domain) -> tuple[TransferConfig, dict[str, Any]]:
-    """``config`` with the action prior its method needs (given, or derived from the robots' MuJoCo models), and how it was found."""
-    if not get_method(config.method).needs_action_prior:
-        return config, {}
-    if config.action_prior.given:
-        return config, {"found_by": "given in the config"}
+def _with_action_priors(configs: list[TransferConfig], source: Domain, target: Domain) -> list[tuple[TransferConfig, dict[str, Any]]]:
+    """Each config with the action prior its method needs (given, or derived once from the robots' models), and how it was found."""
+    if not get_method(configs[0].method).needs_action_prior:
+        return [(c, {}) for c in configs]
+    derived: tuple[TransferConfig, dict[str, Any]] | None = None
+    out = []
+    for c in configs:
+        if c.action_prior.given:
+            out.append((c, {"found_by": "given in the config"}))
+            continue
+        derived = derived or _derived_action_prior(c, source, target)
+        out.append((dataclasses.replace(c, action_prior=derived[0].action_prior), derived[1]))
+    return out
+
+
+def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain) -> tuple[TransferConfig, dict[str, Any]]:
+    """``config`` with the action prior derived from the robots' MuJoCo models, and how it was found."""
     from morphtransfer.pairing import derive_action_prior
 
     robots = []
@@ -418,4 +470,5 @@ def _check_init(init: TransferMaps, spaces: tuple[tuple[gym.spaces.Box, gym.spac
         check_dims((mine[0].shape[0], mine[1].shape[0]), given, f"the init maps' {role}", f"the {role}")
 
 
-__all__ = ["CheckpointError", "Domain", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "fit_seeds", "resolve_config"]
+__all__ = ["CheckpointError", "Domain", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "fit_members", "fit_seeds",
+           "resolve_config"]

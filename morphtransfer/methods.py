@@ -29,20 +29,26 @@ class TransferModel(nn.Module):
     """
 
     def __init__(self, x_dim: int, a_low: np.ndarray, a_high: np.ndarray, y_dim: int, u_low: np.ndarray, u_high: np.ndarray,
-                 nets: NetConfig, symmetric: bool = True, action_prior: ActionPriorConfig | None = None, members: int = 1):
+                 nets: NetConfig, symmetric: bool = True, action_prior: ActionPriorConfig | Sequence[ActionPriorConfig] | None = None,
+                 members: int = 1):
         super().__init__()
         self.members = members
         a_dim, u_dim = len(a_low), len(u_low)
-        self.has_action_prior = action_prior is not None and action_prior.given
+        priors = [action_prior] * members if isinstance(action_prior, ActionPriorConfig) else list(action_prior or [])
+        self.has_action_prior = bool(priors) and all(p.given for p in priors)
         if self.has_action_prior:
-            assert action_prior is not None
-            _check_prior(action_prior.source_to_target, a_dim, u_dim, "source_to_target", "source", "target")
-            _check_prior(action_prior.target_to_source, u_dim, a_dim, "target_to_source", "target", "source")
-            # Not saved in the state dict: they come from the config, which checkpoints hold.
-            self.register_buffer("_prior_u_index", torch.as_tensor(action_prior.source_to_target, dtype=torch.long), persistent=False)
-            self.register_buffer("_prior_a_index", torch.as_tensor(action_prior.target_to_source, dtype=torch.long), persistent=False)
-            self.register_buffer("_prior_u_mirror", torch.as_tensor(action_prior.signs("source_to_target")) < 0, persistent=False)
-            self.register_buffer("_prior_a_mirror", torch.as_tensor(action_prior.signs("target_to_source")) < 0, persistent=False)
+            if len(priors) != members:
+                raise ValueError(f"{len(priors)} action priors for {members} members")
+            for prior in priors:
+                _check_prior(prior.source_to_target, a_dim, u_dim, "source_to_target", "source", "target")
+                _check_prior(prior.target_to_source, u_dim, a_dim, "target_to_source", "target", "source")
+            # [members, dims]: a member may have its own pairing. Not saved in the state dict: they come from
+            # the config, which checkpoints hold.
+            rows = {"_prior_u_index": [p.source_to_target for p in priors], "_prior_a_index": [p.target_to_source for p in priors]}
+            for name, value in rows.items():
+                self.register_buffer(name, torch.as_tensor(value, dtype=torch.long), persistent=False)
+            self.register_buffer("_prior_u_mirror", torch.as_tensor([p.signs("source_to_target") for p in priors]) < 0, persistent=False)
+            self.register_buffer("_prior_a_mirror", torch.as_tensor([p.signs("target_to_source") for p in priors]) < 0, persistent=False)
         k = members
         self.F = StateMap(x_dim, y_dim, nets.map_hidden, k)
         self.G = StateMap(y_dim, x_dim, nets.map_hidden, k)
@@ -61,6 +67,9 @@ class TransferModel(nn.Module):
                 for p in ("weight", "bias"):
                     full = getattr(layer, p)
                     setattr(layer, p, nn.Parameter(full.data[k : k + 1].clone(), requires_grad=full.requires_grad))
+        if self.has_action_prior:
+            for name in ("_prior_u_index", "_prior_a_index", "_prior_u_mirror", "_prior_a_mirror"):
+                setattr(one, name, getattr(self, name)[k : k + 1].clone())
         one.members = 1
         return one
 
@@ -88,9 +97,17 @@ class TransferModel(nn.Module):
 def _copy_actuators(action: torch.Tensor, index: torch.Tensor, mirror: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
     """``out_i = action[index_i]`` mapped from ``from_box``'s action box to ``to_box``'s, flipped where ``mirror_i``.
 
-    The boxes are those of the domains' inverse models (their ``low``/``high`` buffers).
+    ``index``/``mirror`` are ``[members, dims]``: member k's rows of ``action``
+    (``[members, batch, dim]``; ``[batch, dim]`` for one member) use row k. The boxes are
+    those of the domains' inverse models (their ``low``/``high`` buffers).
     """
-    unit = (action[..., index] - from_box.low[index]) / (from_box.high[index] - from_box.low[index])
+    if action.dim() == 2 or len(index) == 1:
+        index, mirror = index[0], mirror[0]
+        picked = action[..., index]
+    else:
+        picked = torch.gather(action, -1, index[:, None, :].expand(*action.shape[:-1], index.shape[-1]))
+        index, mirror = index[:, None, :], mirror[:, None, :]
+    unit = (picked - from_box.low[index]) / (from_box.high[index] - from_box.low[index])
     unit = torch.where(mirror, 1.0 - unit, unit)
     return to_box.low + unit * (to_box.high - to_box.low)
 
@@ -229,27 +246,34 @@ class Method:
     needs_action_prior: bool = False
 
     def build(self, x_dim: int, a_low, a_high, y_dim: int, u_low, u_high, nets: NetConfig,
-              action_prior: ActionPriorConfig | None = None, seeds: Sequence[int] | None = None) -> TransferModel:
+              action_prior: ActionPriorConfig | Sequence[ActionPriorConfig] | None = None,
+              seeds: Sequence[int] | None = None) -> TransferModel:
         """The networks, one member per seed in ``seeds``, each initialised as a fit with that seed alone would be.
 
-        ``seeds=None``: one member, initialised from torch's current random state.
+        ``action_prior``: one for every member, or one per member (candidate pairings
+        side by side). ``seeds=None``: one member, initialised from torch's current random state.
         """
-        if self.needs_action_prior and (action_prior is None or not action_prior.given):
+        priors = [action_prior] if isinstance(action_prior, ActionPriorConfig) or action_prior is None else list(action_prior)
+        if self.needs_action_prior and not all(p is not None and p.given for p in priors):
             raise ValueError(f"method {self.name!r} needs an action prior: set action_prior.source_to_target and "
                              "action_prior.target_to_source in the pair's config")
-        prior = action_prior if self.needs_action_prior else None
+        if len(priors) > 1 and len(priors) != len(seeds or [None]):
+            raise ValueError(f"{len(priors)} action priors for {len(seeds or [None])} members")
 
-        def make(members: int = 1) -> TransferModel:
-            return TransferModel(x_dim, a_low, a_high, y_dim, u_low, u_high, nets, symmetric=self.symmetric, action_prior=prior,
-                                 members=members)
+        def make(members: int = 1, prior=None) -> TransferModel:
+            return TransferModel(x_dim, a_low, a_high, y_dim, u_low, u_high, nets, symmetric=self.symmetric,
+                                 action_prior=prior if self.needs_action_prior else None, members=members)
 
         if seeds is None:
-            return make()
+            return make(prior=priors[0])
+        per_member = priors * len(seeds) if len(priors) == 1 else priors
         members = []
-        for seed in seeds:
+        for seed, prior in zip(seeds, per_member):
             torch.manual_seed(seed)
-            members.append(make())
-        return members[0] if len(members) == 1 else stack_members(members, make(len(members)))  # type: ignore[return-value]
+            members.append(make(prior=prior))
+        if len(members) == 1:
+            return members[0]
+        return stack_members(members, make(len(members), per_member))  # type: ignore[return-value]
 
 
 # lambda2 = 0: adversarial + state cycle (Eq. 4-6) train G and F.

@@ -24,6 +24,12 @@ reads it off the two models instead of asking for a hand-made table:
 
 The result is an :class:`~morphtransfer.config.ActionPriorConfig` and, per motor, the
 reason for its match (:meth:`DerivedPairing.report`).
+
+Robots without models (any Gymnasium env) get theirs by discovery
+(:func:`discover_action_prior`): every signed pairing is fitted as a member of one
+batched fit, and the one whose transfer the source's inverse model reads as the
+policy's own actions (:func:`closed_loop_effect_error`, from rollouts that read no
+target reward) is kept.
 """
 
 from __future__ import annotations
@@ -279,4 +285,121 @@ def derive_action_prior(source: Any, target: Any) -> DerivedPairing:
     return DerivedPairing(prior, to_target, to_source)
 
 
-__all__ = ["DerivedPairing", "Match", "Motor", "derive_action_prior", "motor_cost", "motors", "mujoco_model"]
+
+
+# ---------------------------------------------------------------------------- discovery (any Gymnasium env)
+@dataclass
+class DiscoveredPairing:
+    """An action pairing chosen among candidates by a reward-free score of the transfer each gives."""
+
+    prior: ActionPriorConfig
+    candidates: list[ActionPriorConfig]
+    scores: list[float]  #: closed-loop effect error per candidate (lower: the transfer reads as the policy's own actions)
+    chosen: int
+    seconds: float
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"found_by": "discovered: candidates fitted side by side, chosen by the closed-loop effect error "
+                            "(morphtransfer.pairing.discover_action_prior)",
+                "source_to_target": self.prior.source_to_target, "source_to_target_signs": self.prior.source_to_target_signs,
+                "target_to_source": self.prior.target_to_source, "target_to_source_signs": self.prior.target_to_source_signs,
+                "candidates": len(self.candidates), "scores": self.scores, "chosen": self.chosen, "seconds": round(self.seconds, 1)}
+
+
+def candidate_pairings(source_dim: int, target_dim: int, limit: int = 64) -> list[ActionPriorConfig]:
+    """Every signed pairing: each target motor copies a source motor with a sign, every source motor copied.
+
+    Each source motor copies the first target motor that copies it (with its sign).
+    Raises ``ValueError`` if there are more than ``limit`` (give the candidates instead).
+    """
+    count = sum(1 for _ in _surjections(target_dim, source_dim)) * 2**target_dim if target_dim <= 8 else math.inf
+    if count > limit:
+        raise ValueError(f"{count} signed pairings of {target_dim} target and {source_dim} source motors exceed the limit of "
+                         f"{limit}: give the candidates (or an action_prior)")
+    out = []
+    for copies in _surjections(target_dim, source_dim):
+        for signs in itertools.product((1, -1), repeat=target_dim):
+            first = [copies.index(j) for j in range(source_dim)]
+            out.append(ActionPriorConfig(source_to_target=list(copies), target_to_source=first,
+                                         source_to_target_signs=list(signs), target_to_source_signs=[signs[i] for i in first]))
+    return out
+
+
+def _surjections(n: int, m: int):
+    """Tuples of length ``n`` over ``range(m)`` that use every value."""
+    for t in itertools.product(range(m), repeat=n):
+        if len(set(t)) == m:
+            yield t
+
+
+def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: int = 5, seed: int = 0,
+                             num_envs: int = 1, make_env: Any = None) -> float:
+    """How differently the source's inverse model reads the transferred policy's transitions from the actions it chose.
+
+    The source policy acts in the target through ``maps`` (no reward is read); for each
+    step, T^inv_X(G(y_t), G(y_t+1)) is compared with the action a_t the policy chose:
+    the mean absolute difference as a share of the source action box (0: the target
+    does what the policy asked, as the source would have).
+    """
+    import torch
+
+    from morphtransfer.evaluation import _copies, _predict, run_episodes
+
+    envs = _copies(target_env, min(num_envs, episodes), make_env)
+    obs_dtype = maps.observation_space.dtype
+
+    def act(y: np.ndarray, ks: list[int], _: list[Any]) -> tuple[np.ndarray, list[Any]]:
+        x = maps.translate_observation(y).astype(obs_dtype)
+        a = _predict(policy, x, True)
+        return maps.translate_action(x, a), list(zip(x, a))
+
+    records = run_episodes(envs, act, episodes, seed)
+    x_t, x_next, a_t = [], [], []
+    for r in records:
+        xs, acts = [s[0] for s in r["steps"]], [s[1] for s in r["steps"]]
+        x_t += xs[:-1]
+        x_next += xs[1:]
+        a_t += acts[:-1]
+    if not x_t:
+        raise ValueError("the transferred episodes were too short to read any transition")
+    norm = maps.source_normalizer
+    as_t = lambda v: torch.as_tensor((np.asarray(v, np.float32) - norm.mean) / norm.std)[None]  # noqa: E731
+    with torch.no_grad():
+        read, _ = maps.model.inv_X(as_t(x_t), as_t(x_next))
+    box = maps.action_space.high - maps.action_space.low
+    return float(np.mean(np.abs(read[0].numpy() - np.asarray(a_t)) / box))
+
+
+def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = None, seed: int | None = None,
+                          candidates: Sequence[ActionPriorConfig] | None = None, episodes: int = 5,
+                          progress: bool = True) -> tuple[DiscoveredPairing, list[Any]]:
+    """Choose the action pairing of two robots of any kind: fit every candidate, keep the one that transfers most consistently.
+
+    The candidates (default: every signed pairing, :func:`candidate_pairings`) are members
+    of one batched ``ecc-prior`` fit with the same seed (the same data, initialisation and
+    sampling), and each is scored by :func:`closed_loop_effect_error` on ``episodes``
+    rollouts of the source ``policy`` in the target (no target reward is read). Returns
+    the choice and every candidate's ``(TransferMaps, FitReport)``.
+    """
+    import dataclasses
+    import time
+
+    from morphtransfer.domains import as_domain
+    from morphtransfer.maps import fit_members, resolve_config
+
+    base = dataclasses.replace(resolve_config(config, "ecc-prior", seed), method="ecc-prior")
+    src, tgt = as_domain(source, "source"), as_domain(target, "target")
+    if candidates is None:
+        candidates = candidate_pairings(src.action_space.shape[0], tgt.action_space.shape[0])
+    candidates = list(candidates)
+    start = time.time()
+    members = fit_members(src, tgt, [dataclasses.replace(base, action_prior=c) for c in candidates], progress=progress)
+    env, make_env = tgt.make_env("target"), tgt.env_factory()
+    scores = [closed_loop_effect_error(maps, env, policy, episodes, seed=base.eval.seed + 104_729,
+                                       num_envs=base.eval.num_envs if make_env else 1, make_env=make_env) for maps, _ in members]
+    chosen = int(np.argmin(scores))
+    return DiscoveredPairing(candidates[chosen], candidates, scores, chosen, time.time() - start), members
+
+
+__all__ = ["DerivedPairing", "DiscoveredPairing", "Match", "Motor", "candidate_pairings", "closed_loop_effect_error",
+           "derive_action_prior", "discover_action_prior", "motor_cost", "motors", "mujoco_model"]

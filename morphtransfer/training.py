@@ -205,9 +205,11 @@ def fit_maps(
         One :class:`FitReport` per member; ``model`` ends holding each member's selected parameters.
     """
     config = configs[0]
-    if any(c.seed == config.seed for c in configs[1:]) or any(
-            {**c.__dict__, "seed": 0} != {**config.__dict__, "seed": 0} for c in configs[1:]):
-        raise ValueError("members of one fit must differ in their seed, and in nothing else")
+    def settings(c: TransferConfig) -> dict:
+        return {**c.__dict__, "seed": 0, "action_prior": None}
+
+    if any(settings(c) != settings(config) for c in configs[1:]):
+        raise ValueError("members of one fit may differ in their seed and action prior, and in nothing else")
     if model.members != len(configs):
         raise ValueError(f"the model has {model.members} members but {len(configs)} configs were given")
     seeds = [c.seed for c in configs]

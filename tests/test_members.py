@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -96,3 +98,31 @@ def test_fused_adam_is_the_same_update(alone_and_together):
     np.testing.assert_allclose(curves(fused[1]), curves(alone[1][1]), rtol=1e-6)
     inverse = [[h["loss"] for h in r.inverse_dynamics["source"]["history"]] for r in (fused[1], alone[1][1])]
     np.testing.assert_allclose(*inverse, rtol=1e-6)
+
+
+def totals(report) -> list[float]:
+    return [h["total"] for h in report.history if "total" in h]
+
+
+def test_candidate_pairings_side_by_side_are_their_single_fits():
+    """Members with one seed and their own action priors: each tracks the fit with its prior alone."""
+    from morphtransfer import fit_members
+    from morphtransfer.config import ActionPriorConfig
+
+    torch.set_num_threads(1)
+    previous = torch.get_default_dtype()
+    torch.set_default_dtype(torch.float64)
+    try:
+        base = tiny_config(*STEPS, "method=ecc-prior")
+        pairings = [ActionPriorConfig([1, 0], [1, 0]), ActionPriorConfig([0, 1], [0, 1], [1, -1], [1, -1])]
+        configs = [dataclasses.replace(base, action_prior=p) for p in pairings]
+        together = fit_members(SOURCE_ID, TARGET_ID, configs, progress=False)
+        alone = [fit(SOURCE_ID, TARGET_ID, config=c, progress=False) for c in configs]
+    finally:
+        torch.set_default_dtype(previous)
+    for (maps, report), (_, report_alone), prior in zip(together, alone, pairings):
+        assert maps.config.action_prior == prior and report.action_prior == {"found_by": "given in the config"}
+        np.testing.assert_allclose(totals(report), totals(report_alone), rtol=1e-6)
+    assert not np.allclose(totals(together[0][1]), totals(together[1][1]), rtol=1e-2)  # the pairing changes the fit
+    with pytest.raises(ValueError, match=r"differ only in seed and action_prior; these differ: \['train'\]"):
+        fit_members(SOURCE_ID, TARGET_ID, [base, dataclasses.replace(base, train=dataclasses.replace(base.train, batch_size=8))])

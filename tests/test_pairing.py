@@ -106,3 +106,19 @@ def test_the_pairing_command_prints_a_table_the_config_reads(capsys):
     table = yaml.safe_load(out[out.index("action_prior:"):])["action_prior"]
     assert ActionPriorConfig(**table) == derived("swimmer-4link").prior
     assert main(["pairing", "pointmass-linear"]) == 2 and "not a MuJoCo model" in capsys.readouterr().err
+
+
+def test_candidate_pairings_are_every_signed_pairing_that_uses_every_motor():
+    from morphtransfer.pairing import candidate_pairings
+
+    square = candidate_pairings(2, 2)
+    assert len(square) == 8 and len({str(c) for c in square}) == 8  # 2 permutations x 4 sign patterns
+    swap_mirrored = ActionPriorConfig([1, 0], [1, 0], [-1, 1], [1, -1])  # the synthetic pair with its motor 0 reversed
+    assert swap_mirrored in square
+    wider = candidate_pairings(2, 3)  # 3 target motors copying 2 source motors, both used: 6 maps x 8 signs
+    assert len(wider) == 48 and all(sorted(set(c.source_to_target)) == [0, 1] for c in wider)
+    for c in wider:  # each source motor copies the first target motor that copies it, with its sign
+        assert [c.source_to_target[i] for i in c.target_to_source] == [0, 1]
+        assert [c.source_to_target_signs[i] for i in c.target_to_source] == c.target_to_source_signs
+    with pytest.raises(ValueError, match="exceed the limit"):
+        candidate_pairings(4, 6)
