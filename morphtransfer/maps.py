@@ -267,8 +267,9 @@ def fit(
             over the defaults (e.g. ``{"method": "ecc-prior", "action_prior": {...}}``),
             or ``None`` for the defaults, which size every network from the spaces.
         seed: run seed of data, initialisation and sampling (``None``: the config's).
-        policy: a source policy with ``predict``; only the oracle selection criterion
-            ``"target-return"`` needs it (and a target env).
+        policy: a source policy with ``predict``; the oracle selection criterion
+            ``"target-return"`` needs it (and a target env), and ``ecc-prior`` without an
+            ``action_prior`` on robots that are not MuJoCo models uses it to discover one.
         init: start from (a copy of) these maps and their normalisers instead of a
             fresh initialisation; ``init`` itself is never changed.
         progress: progress bars and throughput lines.
@@ -341,7 +342,7 @@ def fit_members(
     seeds = [c.seed for c in configs]
     sources, targets = _per_member(source, "source", len(configs)), _per_member(target, "target", len(configs))
     src, tgt = sources[0], targets[0]
-    priors = _with_action_priors(configs, src, tgt)
+    priors = _with_action_priors(configs, src, tgt, policy, progress)
     configs = [c for c, _ in priors]
     base = configs[0]
     scoring_env = None
@@ -414,8 +415,13 @@ def fit_members(
     return out
 
 
-def _with_action_priors(configs: list[TransferConfig], source: Domain, target: Domain) -> list[tuple[TransferConfig, dict[str, Any]]]:
-    """Each config with the action prior its method needs (given, or derived once from the robots' models), and how it was found."""
+def _with_action_priors(configs: list[TransferConfig], source: Domain, target: Domain,
+                        policy: Any = None, progress: bool = True) -> list[tuple[TransferConfig, dict[str, Any]]]:
+    """Each config with the action prior its method needs, and how it was found.
+
+    Given in the config; else derived once from the robots' MuJoCo models; else, with a
+    source ``policy``, discovered (:func:`morphtransfer.pairing.discover_action_prior`).
+    """
     if not get_method(configs[0].method).needs_action_prior:
         return [(c, {}) for c in configs]
     derived: tuple[TransferConfig, dict[str, Any]] | None = None
@@ -424,14 +430,15 @@ def _with_action_priors(configs: list[TransferConfig], source: Domain, target: D
         if c.action_prior.given:
             out.append((c, {"found_by": "given in the config"}))
             continue
-        derived = derived or _derived_action_prior(c, source, target)
+        derived = derived or _derived_action_prior(c, source, target, policy, progress)
         out.append((dataclasses.replace(c, action_prior=derived[0].action_prior), derived[1]))
     return out
 
 
-def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain) -> tuple[TransferConfig, dict[str, Any]]:
-    """``config`` with the action prior derived from the robots' MuJoCo models, and how it was found."""
-    from morphtransfer.pairing import derive_action_prior
+def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain, policy: Any = None,
+                          progress: bool = True) -> tuple[TransferConfig, dict[str, Any]]:
+    """``config`` with the action prior derived from the robots' MuJoCo models (or discovered), and how it was found."""
+    from morphtransfer.pairing import derive_action_prior, discover_action_prior, mujoco_model
 
     robots = []
     for role, domain in (("source", source), ("target", target)):
@@ -441,9 +448,13 @@ def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain
                              f"the config or the {role} env")
         robots.append(domain.make_env(role))
     try:
-        derived = derive_action_prior(*robots)
+        if all(mujoco_model(r) is not None for r in robots) or policy is None:
+            derived = derive_action_prior(*robots)
+        else:
+            derived = discover_action_prior(source, target, policy, config=config, progress=progress)[0]
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"method {config.method!r} needs an action prior: none is given, and it cannot be derived ({exc})") from exc
+        raise ValueError(f"method {config.method!r} needs an action prior: none is given, and it cannot be derived ({exc}); "
+                         "give action_prior in the config, or a source policy (fit(policy=...)) to discover it") from exc
     finally:
         for robot, domain in zip(robots, (source, target)):
             if robot is not domain.env:  # made here, not the caller's instance

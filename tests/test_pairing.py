@@ -122,3 +122,15 @@ def test_candidate_pairings_are_every_signed_pairing_that_uses_every_motor():
         assert [c.source_to_target_signs[i] for i in c.target_to_source] == c.target_to_source_signs
     with pytest.raises(ValueError, match="exceed the limit"):
         candidate_pairings(4, 6)
+
+
+def test_robots_without_models_and_a_policy_get_a_discovered_pairing():
+    """The default path's wiring on small data (whether discovery finds the truth: benchmarks/discover_pairing.py)."""
+    from morphtransfer_envs.synthetic import PointMassController
+
+    no_prior = tiny_config("method=ecc-prior", "action_prior.source_to_target=[]", "action_prior.target_to_source=[]")
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=no_prior, policy=PointMassController(), progress=False)
+    found = report.action_prior
+    assert found["found_by"].startswith("discovered") and found["candidates"] == 8 and len(found["scores"]) == 8
+    assert found["scores"][found["chosen"]] == min(found["scores"])
+    assert maps.config.action_prior.source_to_target == found["source_to_target"]
