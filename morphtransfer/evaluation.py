@@ -31,7 +31,7 @@ class Policy(Protocol):
 ActFn = Callable[[np.ndarray, list[int], list[gym.Env]], tuple[np.ndarray, list[Any] | None]]
 
 
-def _copies(env: gym.Env, num_envs: int, make_env: Callable[[], gym.Env] | None) -> list[gym.Env]:
+def env_copies(env: gym.Env, num_envs: int, make_env: Callable[[], gym.Env] | None) -> list[gym.Env]:
     """``env`` and ``num_envs - 1`` more made by ``make_env``."""
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs}")
@@ -89,7 +89,7 @@ def run_episodes(envs: Sequence[gym.Env], act: ActFn, episodes: int, seed: int, 
     return records
 
 
-def _predict(policy: Policy, observations: np.ndarray, deterministic: bool) -> np.ndarray:
+def predict_batch(policy: Policy, observations: np.ndarray, deterministic: bool) -> np.ndarray:
     """Actions for a batch; one row goes in as a single observation, so any ``predict`` works."""
     if len(observations) == 1:
         return np.asarray(policy.predict(observations[0], deterministic=deterministic)[0])[None]
@@ -129,13 +129,13 @@ def evaluate_transfer(
     error per time step and overall.
     """
     maps = wrapper._require_maps()
-    envs = _copies(wrapper.env, min(num_envs, episodes), make_env)
+    envs = env_copies(wrapper.env, min(num_envs, episodes), make_env)
     obs_dtype = wrapper.observation_space.dtype
     generators: dict[int, torch.Generator] = {}
 
     def act(y: np.ndarray, ks: list[int], _: list[gym.Env]) -> tuple[np.ndarray, list[Any]]:
         x = maps.translate_observation(y).astype(obs_dtype)
-        a = _predict(policy, x, deterministic)
+        a = predict_batch(policy, x, deterministic)
         if wrapper.deterministic_actions:
             u = maps.translate_action(x, a)
         else:  # each episode draws from its own stream, seeded as the wrapper's reset seeds it
@@ -175,11 +175,11 @@ def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, see
     ``target_action``) it also reports ``target_actions_at_bounds``: the share of
     executed target actions within 1% of the range from a bound (saturation).
     """
-    envs = _copies(env, min(num_envs, episodes), make_env)
+    envs = env_copies(env, min(num_envs, episodes), make_env)
 
     def act(obs: np.ndarray, _: list[int], row_envs: list[gym.Env]) -> tuple[np.ndarray, None]:
         if policy is not None:
-            return _predict(policy, obs, deterministic), None
+            return predict_batch(policy, obs, deterministic), None
         return np.stack([e.action_space.sample() for e in row_envs]), None
 
     at_bounds: list[float] = []

@@ -228,7 +228,7 @@ def _limbs(ms: Sequence[Motor]) -> dict[str, list[Motor]]:
     return out
 
 
-def _copies(mine: Sequence[Motor], theirs: Sequence[Motor], partner: dict[str, str], one_to_one: set[str],
+def _matches(mine: Sequence[Motor], theirs: Sequence[Motor], partner: dict[str, str], one_to_one: set[str],
             paired: dict[int, int]) -> list[Match]:
     """For each of ``mine``: the motor of ``theirs`` it copies, within its limb's partner."""
     their_limbs = _limbs(theirs)
@@ -263,7 +263,7 @@ def _one_way(mine: list[Motor], theirs: list[Motor]) -> list[Match]:
         cost = np.array([[motor_cost(a, b)[0] + _tie(a.index, b.index) for b in b_ms] for a in a_ms])
         for r, c in assign(cost):
             paired[a_ms[r].index] = theirs.index(b_ms[c])
-    return _copies(mine, theirs, partner, one_to_one, paired)
+    return _matches(mine, theirs, partner, one_to_one, paired)
 
 
 def derive_action_prior(source: Any, target: Any) -> DerivedPairing:
@@ -343,14 +343,14 @@ def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: 
     """
     import torch
 
-    from morphtransfer.evaluation import _copies, _predict, run_episodes
+    from morphtransfer.evaluation import env_copies, predict_batch, run_episodes
 
-    envs = _copies(target_env, min(num_envs, episodes), make_env)
+    envs = env_copies(target_env, min(num_envs, episodes), make_env)
     obs_dtype = maps.observation_space.dtype
 
     def act(y: np.ndarray, ks: list[int], _: list[Any]) -> tuple[np.ndarray, list[Any]]:
         x = maps.translate_observation(y).astype(obs_dtype)
-        a = _predict(policy, x, True)
+        a = predict_batch(policy, x, True)
         return maps.translate_action(x, a), list(zip(x, a))
 
     records = run_episodes(envs, act, episodes, seed)
