@@ -134,3 +134,26 @@ def test_robots_without_models_and_a_policy_get_a_discovered_pairing():
     assert found["found_by"].startswith("discovered") and found["candidates"] == 8 and len(found["scores"]) == 8
     assert found["scores"][found["chosen"]] == min(found["scores"])
     assert maps.config.action_prior.source_to_target == found["source_to_target"]
+
+
+def test_discovery_finds_the_synthetic_pairs_permutation_and_reversed_motor():
+    """The target swaps the motors and reverses its motor 0; discovery must pick exactly that among its neighbours.
+
+    Four candidates (the truth, the truth with motor 0 unreversed, the motors unswapped
+    with the truth's signs, and both wrong) on the pair's own config: ~1 min of CPU.
+    benchmarks/discover_pairing.py runs all 8 over 5 seeds (results/synthetic/discovery.json).
+    """
+    import functools
+
+    from morphtransfer.pairing import discover_action_prior
+    from morphtransfer_envs.synthetic import PointMassController
+
+    torch.set_num_threads(1)
+    truth = ActionPriorConfig([1, 0], [1, 0], [-1, 1], [1, -1])
+    candidates = [ActionPriorConfig([1, 0], [1, 0]), ActionPriorConfig([0, 1], [0, 1], [1, -1], [1, -1]),
+                  truth, ActionPriorConfig([0, 1], [0, 1])]
+    target = functools.partial(gym.make, TARGET_ID, action_scale=(-2.0, 0.5))
+    found, _ = discover_action_prior(SOURCE_ID, target, PointMassController(), config="pointmass-linear", seed=0,
+                                     candidates=candidates, progress=False)
+    assert found.prior == truth, found.scores
+    assert sorted(found.scores)[1] > 2 * found.scores[2]  # by a clear margin
