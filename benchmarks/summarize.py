@@ -6,7 +6,8 @@
 
 Inputs: ``results/*/results.json`` (what ``morphtransfer transfer PAIR --seed S --out
 results/NAME`` wrote), ``results/batched/*/`` (``--seeds 0-4``), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
-``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``). A table sits in a
+``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``), ``results/synthetic/discovery.json``
+(``benchmarks/discover_pairing.py``). A table sits in a
 Markdown file between ``<!-- summarize:NAME -->`` and ``<!-- /summarize -->``.
 """
 
@@ -129,7 +130,21 @@ def batched_table() -> list[str]:
     return out
 
 
-TABLES = {"batched": batched_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
+def discovery_table() -> list[str]:
+    """Discovery of the synthetic pair's signed pairing (``results/synthetic/discovery.json``), per seed."""
+    d = json.loads((RESULTS / "synthetic" / "discovery.json").read_text())
+    out = ["| seed | chosen = true | closed-loop effect error: true / best wrong | held-out score picks true | "
+           "target return (oracle, read only here): chosen / best candidate | time |", "|---|---|---|---|---|---|"]
+    for r in d["runs"]:
+        scores, t = r["closed_loop_effect_error"], r["true"]
+        wrong = min(v for i, v in enumerate(scores) if i != t)
+        returns = r["target_return_oracle"]
+        out.append(f"| {r['seed']} | {'yes' if r['chosen_is_true'] else 'no'} | {scores[t]:.3f} / {wrong:.3f} | "
+                   f"{'yes' if r['held_out_picks_true'] else 'no'} | {returns[r['chosen']]:.1f} / {max(returns):.1f} | {r['seconds']:.0f} s |")
+    return out
+
+
+TABLES = {"batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
 FILES = [REPO / "README.md", RESULTS / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 
