@@ -118,15 +118,18 @@ def synthetic_table() -> list[str]:
 
 def batched_table() -> list[str]:
     """The batched K-seed runs (``results/batched/*``): per seed and over seeds, with the action prior each used."""
-    out = ["| run | pair | action prior | per-seed mean returns | mean ± std over seeds | fit time |", "|---|---|---|---|---|---|"]
+    out = ["| run | pair | action prior | per-seed mean returns | mean ± std over seeds | evaluation envs | fit time |",
+           "|---|---|---|---|---|---|---|"]
     for path in sorted((RESULTS / "batched").glob("*/results.json")):
         r = json.loads(path.read_text())
         first = json.loads((path.parent / f"seed{r['seeds'][0]}" / "results.json").read_text())
+        config = json.loads((path.parent / f"seed{r['seeds'][0]}" / "config.json").read_text())
+        envs = config["eval"].get("num_envs", 1)  # runs before episodes ran side by side: one at a time
         found = first.get("action_prior", {}).get("found_by", "given in the config")  # runs before derivation: the pair's table
         prior = "derived from the MuJoCo models" if found.startswith("derived") else "hand-written (pair config)"
         per_seed = " / ".join(f"{m['return_mean']:.1f}" for m in r["per_seed"])
         out.append(f"| {path.parent.name} | {r['pair']} | {prior} | {per_seed} (seeds {', '.join(map(str, r['seeds']))}) | "
-                   f"{r['over_seeds']['return_mean']:.1f} ± {r['over_seeds']['return_std']:.1f} | {r['fit_seconds']:.0f} s |")
+                   f"{r['over_seeds']['return_mean']:.1f} ± {r['over_seeds']['return_std']:.1f} | {envs} | {r['fit_seconds']:.0f} s |")
     return out
 
 
