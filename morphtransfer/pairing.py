@@ -25,6 +25,13 @@ reads it off the two models instead of asking for a hand-made table:
 The result is an :class:`~morphtransfer.config.ActionPriorConfig` and, per motor, the
 reason for its match (:meth:`DerivedPairing.report`).
 
+Against the hand-written tables of the built-in pairs (tests/test_pairing.py): the same
+on halfcheetah-3leg. On swimmer-4link the new last joint copies its neighbour, motor 2
+(the hand-written table: motor 1; over 5 seeds the hand-written table transfers better,
+results/README.md). On ant-5leg the turned back leg copies the stock leg 2, the nearer,
+and the fifth leg the stock leg 3 with its ankle mirrored (the hand-written table: legs
+3 and 5 copy leg 3, unmirrored, though leg 5's ankle turns the other way).
+
 Robots without models (any Gymnasium env) get theirs by discovery
 (:func:`discover_action_prior`): every signed pairing is fitted as a member of one
 batched fit, and the one whose transfer the source's inverse model reads as the
