@@ -1,0 +1,58 @@
+"""Discovery on swimmer-4link, pruned to the one joint the models leave open.
+
+    python benchmarks/discover_swimmer_motor3.py --seed 0 --out results/pairing/swimmer-4link-discovery-seed0.json
+
+Motors 1 and 2 copy their own (every table agrees); the new motor 3 copies source motor
+1 or 2, with either sign: 4 candidates, fitted side by side with the public-code preset
+and one seed, scored by the closed-loop effect error (``morphtransfer.pairing``). Each
+candidate's held-out selection score and, as an oracle read only here, its target return
+(10 episodes) are recorded too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import torch
+
+import morphtransfer_envs  # noqa: F401
+from morphtransfer import CrossDomainTransferWrapper, load_transfer_config
+from morphtransfer.config import ActionPriorConfig
+from morphtransfer.evaluation import evaluate_in_env
+from morphtransfer.pairing import discover_action_prior
+from morphtransfer.zoo import load_policy
+
+SOURCE_ID, TARGET_ID = "MorphTransfer/Swimmer-v0", "MorphTransfer/Swimmer4Link-v0"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    candidates = [ActionPriorConfig([0, 1, j], [0, 1], [1, 1, s], [1, 1]) for j in (0, 1) for s in (1, -1)]
+    config = load_transfer_config("swimmer-4link", overlays=["public-code"])
+    policy = load_policy(SOURCE_ID)
+    start = time.time()
+    found, members = discover_action_prior(SOURCE_ID, TARGET_ID, policy, config=config, seed=args.seed, candidates=candidates,
+                                           progress=False)
+    seconds = time.time() - start
+    returns = [evaluate_in_env(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, 10, 1000)["return_mean"]
+               for maps, _ in members]
+    out = {"command": f"python benchmarks/discover_swimmer_motor3.py --seed {args.seed}",
+           "candidates": [c.__dict__ for c in candidates], "closed_loop_effect_error": found.scores, "chosen": found.chosen,
+           "held_out_score": [r.selection["best_score"] for _, r in members], "target_return_oracle": returns,
+           "seconds": round(seconds, 1)}
+    print(json.dumps(out, indent=1))
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(out, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
