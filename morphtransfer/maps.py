@@ -28,7 +28,7 @@ from morphtransfer.config import ActionPriorConfig, TransferConfig, dataset_seed
 from morphtransfer.data import DatasetError, Normalizer, Transitions, box_dict, box_from_dict, check_dims
 from morphtransfer.domains import Domain, DomainLike, as_domain
 from morphtransfer.methods import Method, TransferModel, get_method
-from morphtransfer.training import FitReport, TrainingDivergedError, fit_maps
+from morphtransfer.training import FitReport, TrainingDivergedError, check_members_differ_only_in_seed_and_prior, fit_maps
 
 FILE_FORMAT = "morphtransfer.TransferMaps"
 FILE_VERSION = 2
@@ -335,10 +335,7 @@ def fit_members(
     configs = list(configs)
     if not configs:
         raise ValueError("fit_members needs at least one config")
-    same = [{k: v for k, v in to_dict(c).items() if k not in ("seed", "action_prior")} for c in configs]
-    differing = sorted({k for d in same[1:] for k in d if d[k] != same[0][k]})
-    if differing:
-        raise ValueError(f"the members of one fit may differ only in seed and action_prior; these differ: {differing}")
+    check_members_differ_only_in_seed_and_prior(configs)  # before any data is collected
     seeds = [c.seed for c in configs]
     sources, targets = _per_member(source, "source", len(configs)), _per_member(target, "target", len(configs))
     src, tgt = sources[0], targets[0]

@@ -116,6 +116,14 @@ def domain_tensors(source: Transitions, target: Transitions) -> tuple[dict[str, 
     return sx, {"y": ty["x"], "u": ty["a"], "y_next": ty["x_next"]}
 
 
+def check_members_differ_only_in_seed_and_prior(configs: Sequence[TransferConfig]) -> None:
+    """Raise ``ValueError`` naming the settings in which the members' configs differ, beyond seed and action prior."""
+    rest = [{k: v for k, v in c.__dict__.items() if k not in ("seed", "action_prior")} for c in configs]
+    differing = sorted({k for r in rest[1:] for k in r if r[k] != rest[0][k]})
+    if differing:
+        raise ValueError(f"the members of one fit may differ only in seed and action_prior; these differ: {differing}")
+
+
 def train_inverse_dynamics(
     model: InverseDynamics, data: Sequence[dict[str, torch.Tensor]], cfg: InverseDynamicsConfig, seeds: Sequence[int], name: str,
     noise: Sequence[torch.Generator] | None = None, progress: bool = True, log_every: int = 500,
@@ -205,11 +213,7 @@ def fit_maps(
         One :class:`FitReport` per member; ``model`` ends holding each member's selected parameters.
     """
     config = configs[0]
-    def settings(c: TransferConfig) -> dict:
-        return {**c.__dict__, "seed": 0, "action_prior": None}
-
-    if any(settings(c) != settings(config) for c in configs[1:]):
-        raise ValueError("members of one fit may differ in their seed and action prior, and in nothing else")
+    check_members_differ_only_in_seed_and_prior(configs)
     if model.members != len(configs):
         raise ValueError(f"the model has {model.members} members but {len(configs)} configs were given")
     seeds = [c.seed for c in configs]
