@@ -47,6 +47,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import gymnasium as gym
 import mujoco
 import numpy as np
 
@@ -115,11 +116,42 @@ def _line(m: Match) -> str:
 
 # ---------------------------------------------------------------------------- models
 def mujoco_model(robot: Any) -> mujoco.MjModel | None:
-    """The MuJoCo model of an env (``env.unwrapped.model``) or a model itself; ``None`` otherwise."""
+    """The MuJoCo model of an env (``env.unwrapped.model``) or a model itself; ``None`` otherwise.
+
+    ``None`` too where a wrapper may change the actions on their way to the model
+    (:func:`action_changing_wrapper`): its actuators are then not the env's motors.
+    """
     if isinstance(robot, mujoco.MjModel):
         return robot
     model = getattr(getattr(robot, "unwrapped", robot), "model", None)
-    return model if isinstance(model, mujoco.MjModel) else None
+    if not isinstance(model, mujoco.MjModel) or action_changing_wrapper(robot) is not None:
+        return None
+    return model
+
+
+#: Wrappers that pass each motor's command through in order and with its sign.
+_ORDER_KEEPING_ACTION_WRAPPERS = (gym.wrappers.ClipAction, gym.wrappers.RescaleAction)
+_PASS_THROUGH_STEPS = (gym.Wrapper.step, gym.ObservationWrapper.step, gym.RewardWrapper.step)
+
+
+def action_changing_wrapper(env: Any) -> str | None:
+    """The name of the first wrapper of ``env`` that may change its actions before the model sees them, if any.
+
+    An ``ActionWrapper`` other than clipping or rescaling, or a wrapper outside
+    Gymnasium that overrides ``step``, may permute, mix or flip the commands (a robot
+    made by wrapping a stock env), so the model's actuator order says nothing about
+    the env's action. Gymnasium's own bookkeeping wrappers (time limit, order
+    enforcing, the env checker, episode statistics) pass actions through.
+    """
+    while isinstance(env, gym.Wrapper):
+        cls = type(env)
+        if isinstance(env, gym.ActionWrapper):
+            if not isinstance(env, _ORDER_KEEPING_ACTION_WRAPPERS):
+                return cls.__name__
+        elif cls.step not in _PASS_THROUGH_STEPS and not cls.__module__.startswith("gymnasium."):
+            return cls.__name__
+        env = env.env
+    return None
 
 
 def motors(model: mujoco.MjModel) -> list[Motor]:
@@ -282,8 +314,10 @@ def derive_action_prior(source: Any, target: Any) -> DerivedPairing:
     for role, robot in (("source", source), ("target", target)):
         model = mujoco_model(robot)
         if model is None:
-            raise TypeError(f"the {role} robot is not a MuJoCo model (no env.unwrapped.model): its action pairing "
-                            "cannot be derived; give action_prior in the config")
+            wrapper = action_changing_wrapper(robot)
+            what = (f"is wrapped by {wrapper}, which may change its actions before its MuJoCo model sees them" if wrapper
+                    else "is not a MuJoCo model (no env.unwrapped.model)")
+            raise TypeError(f"the {role} robot {what}: its action pairing cannot be derived; give action_prior in the config")
         models.append(model)
     src, tgt = motors(models[0]), motors(models[1])
     to_target, to_source = _one_way(tgt, src), _one_way(src, tgt)

@@ -8,7 +8,7 @@ import torch
 
 from morphtransfer import fit, load_transfer_config
 from morphtransfer.config import ActionPriorConfig
-from morphtransfer.pairing import derive_action_prior, motors
+from morphtransfer.pairing import action_changing_wrapper, derive_action_prior, motors, mujoco_model
 from morphtransfer_envs.morphologies._spec import load_stock, move_actuators_to_end
 from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
 from tests.test_action_prior import build
@@ -94,6 +94,25 @@ def test_robots_that_are_not_mujoco_models_need_a_table():
     no_prior = tiny_config("method=ecc-prior", "action_prior.source_to_target=[]", "action_prior.target_to_source=[]")
     with pytest.raises(ValueError, match="needs an action prior.*not a MuJoCo model"):
         fit(SOURCE_ID, TARGET_ID, config=no_prior, progress=False)
+
+
+class SwappedMotors(gym.ActionWrapper):
+    """A robot made by wrapping a stock env: its two motors trade places before the model sees them."""
+
+    def action(self, action):
+        return action[::-1]
+
+
+def test_a_wrapper_that_changes_the_actions_hides_the_model():
+    stock = gym.make("Reacher-v5")
+    assert action_changing_wrapper(stock) is None  # TimeLimit, OrderEnforcing, the env checker pass actions through
+    assert action_changing_wrapper(gym.wrappers.ClipAction(gym.wrappers.RescaleAction(stock, -2.0, 2.0))) is None
+    assert action_changing_wrapper(gym.make("MorphTransfer/Swimmer-v0")) is None  # an observation wrapper
+    assert mujoco_model(stock) is stock.unwrapped.model
+    swapped = SwappedMotors(stock)
+    assert action_changing_wrapper(swapped) == "SwappedMotors" and mujoco_model(swapped) is None
+    with pytest.raises(TypeError, match="wrapped by SwappedMotors, which may change its actions"):
+        derive_action_prior(stock, swapped)
 
 
 def test_the_pairing_command_prints_a_table_the_config_reads(capsys):
