@@ -233,14 +233,22 @@ class InverseDynamicsConfig:
 
 @dataclass
 class LossWeights:
-    """Weights of the loss terms (lambda1 scales the first three, lambda2 the effect)."""
+    """Weights of the loss terms (lambda1 scales the first three, lambda2 the effect).
+
+    ``dynamics_cycle``, ``action_adversarial`` and ``action_cycle`` are the baselines'
+    terms (methods ``dcc`` and ``cyclegan``), at the official DCC code's weights; the
+    ECC methods never read them.
+    """
 
     adversarial: float = 10.0
     state_cycle: float = 50.0
     effect: float = 50.0
+    dynamics_cycle: float = 100.0
+    action_adversarial: float = 10.0
+    action_cycle: float = 30.0
 
     def __post_init__(self) -> None:
-        for name in ("adversarial", "state_cycle", "effect"):
+        for name in ("adversarial", "state_cycle", "effect", "dynamics_cycle", "action_adversarial", "action_cycle"):
             _check_range(f"train.weights.{name}", getattr(self, name), 0)
 
 

@@ -96,3 +96,24 @@ def effect_prior_loss(prior_action: torch.Tensor, inverse_mean: torch.Tensor, in
     target's inverse model reads as the prior's action.
     """
     return inverse_dynamics_loss(prior_action, inverse_mean, inverse_std, noise, per_dim)
+
+
+# ---------------------------------------------------------------------------- baselines (methods dcc, cyclegan)
+def action_cycle_loss(a: torch.Tensor, a_cycled: torch.Tensor, u: torch.Tensor, u_cycled: torch.Tensor,
+                      per_dim: bool = False) -> torch.Tensor:
+    """The action maps' cycle (DCC, CycleGAN): E||a - P(H(a))||_1 + E||u - H(P(u))||_1."""
+    return l1(a, a_cycled, per_dim) + l1(u, u_cycled, per_dim)
+
+
+def forward_model_loss(next_state: torch.Tensor, predicted: torch.Tensor, per_dim: bool = False) -> torch.Tensor:
+    """DCC's source forward model: E||x_t+1 - T_X(x_t, a_t)||_1."""
+    return l1(next_state, predicted, per_dim)
+
+
+def dynamics_cycle_loss(predicted_next: torch.Tensor, translated_next: torch.Tensor, per_dim: bool = False) -> torch.Tensor:
+    """DCC's dynamics cycle: E||T_X(G(y_t), P(u_t)) - G(y_t+1)||_1.
+
+    The source's forward model, run on the translated state and action, must land where
+    the translated next state is.
+    """
+    return l1(predicted_next, translated_next, per_dim)

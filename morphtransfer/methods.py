@@ -17,7 +17,7 @@ from torch import nn
 
 from morphtransfer import losses
 from morphtransfer.config import ActionPriorConfig, LossWeights, NetConfig
-from morphtransfer.nets import ActionMap, Discriminator, InverseDynamics, MemberLinear, StateMap, stack_members
+from morphtransfer.nets import ActionMap, Discriminator, ForwardModel, InverseDynamics, MemberLinear, StateMap, stack_members
 
 
 class TransferModel(nn.Module):
@@ -26,11 +26,16 @@ class TransferModel(nn.Module):
     Shapes are in the normalised state space of each domain; actions are raw (in the
     action boxes). ``members`` independent copies (seeds) share the module: every
     network maps ``[members, batch, dim]`` (:mod:`morphtransfer.nets`).
+
+    The baselines add components: ``state_free_actions`` builds H: a -> u and P: u -> a
+    (no state input), ``action_discriminators`` D_A and D_U on source and target actions,
+    ``forward_model`` the source's dynamics model T_X(x, a) -> x' (DCC).
     """
 
     def __init__(self, x_dim: int, a_low: np.ndarray, a_high: np.ndarray, y_dim: int, u_low: np.ndarray, u_high: np.ndarray,
                  nets: NetConfig, symmetric: bool = True, action_prior: ActionPriorConfig | Sequence[ActionPriorConfig] | None = None,
-                 members: int = 1):
+                 members: int = 1, state_free_actions: bool = False, action_discriminators: bool = False,
+                 forward_model: bool = False):
         super().__init__()
         self.members = members
         a_dim, u_dim = len(a_low), len(u_low)
@@ -52,12 +57,17 @@ class TransferModel(nn.Module):
         k = members
         self.F = StateMap(x_dim, y_dim, nets.map_hidden, k)
         self.G = StateMap(y_dim, x_dim, nets.map_hidden, k)
-        self.H = ActionMap(x_dim, a_dim, u_low, u_high, nets.action_map_hidden, nets.min_std, nets.max_std, k)
-        self.P = ActionMap(y_dim, u_dim, a_low, a_high, nets.action_map_hidden, nets.min_std, nets.max_std, k) if symmetric else None
+        h_state, p_state = (0, 0) if state_free_actions else (x_dim, y_dim)
+        self.H = ActionMap(h_state, a_dim, u_low, u_high, nets.action_map_hidden, nets.min_std, nets.max_std, k)
+        self.P = ActionMap(p_state, u_dim, a_low, a_high, nets.action_map_hidden, nets.min_std, nets.max_std, k) if symmetric else None
         self.D_X = Discriminator(x_dim, nets.discriminator_hidden, k)
         self.D_Y = Discriminator(y_dim, nets.discriminator_hidden, k)
         self.inv_X = InverseDynamics(x_dim, a_low, a_high, nets.inverse_hidden, nets.min_std, nets.max_std, k)
         self.inv_Y = InverseDynamics(y_dim, u_low, u_high, nets.inverse_hidden, nets.min_std, nets.max_std, k)
+        # Built after the ECC networks, so that the ECC methods' initialisation under a seed is unchanged.
+        self.D_A = Discriminator(a_dim, nets.discriminator_hidden, k) if action_discriminators else None
+        self.D_U = Discriminator(u_dim, nets.discriminator_hidden, k) if action_discriminators else None
+        self.T_X = ForwardModel(x_dim, a_dim, nets.inverse_hidden, k) if forward_model else None
 
     def member(self, k: int) -> TransferModel:
         """Member ``k`` alone, as a one-member model (a single-seed model)."""
@@ -91,7 +101,8 @@ class TransferModel(nn.Module):
         return [p for m in maps for p in m.parameters()]
 
     def discriminator_parameters(self) -> list[nn.Parameter]:
-        return list(self.D_X.parameters()) + list(self.D_Y.parameters())
+        """Parameters of every discriminator (D_X, D_Y and, where built, D_A, D_U)."""
+        return [p for d in (self.D_X, self.D_Y, self.D_A, self.D_U) if d is not None for p in d.parameters()]
 
 
 def _copy_actuators(action: torch.Tensor, index: torch.Tensor, mirror: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
@@ -185,6 +196,62 @@ def effect_prior_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Te
     return o.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])), b.get("noise:effect_prior_GP"))
 
 
+# ---- the baselines' terms (state-free action maps: their state argument is ignored)
+def _translated_source_action(m: TransferModel, b: Batch, prior: bool) -> torch.Tensor:
+    """P(u_t), or the action prior's copy P0(u_t) (DCC's first state-map phase)."""
+    if prior:
+        return m.prior_source_action(b["u"])
+    assert m.P is not None, "DCC's terms need the map P"
+    return m.P(b["y"], b["u"])[0]
+
+
+def _dcc_adversarial(m: TransferModel, b: Batch, o: LossOptions, prior: bool) -> torch.Tensor:
+    assert m.T_X is not None, "DCC's terms need the forward model T_X"
+    x = m.G(b["y"])
+    return (losses.adversarial_generator_loss(m.D_X(x), o.adversarial)
+            + losses.adversarial_generator_loss(m.D_X(m.T_X(x, _translated_source_action(m, b, prior))), o.adversarial))
+
+
+def _dynamics_cycle(m: TransferModel, b: Batch, o: LossOptions, prior: bool) -> torch.Tensor:
+    assert m.T_X is not None, "DCC's terms need the forward model T_X"
+    return losses.dynamics_cycle_loss(m.T_X(m.G(b["y"]), _translated_source_action(m, b, prior)), m.G(b["y_next"]), o.per_dim)
+
+
+def dcc_adversarial_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """DCC's state adversarial: G(y_t) and the predicted T_X(G(y_t), P(u_t)) should look like source states."""
+    return _dcc_adversarial(m, b, o, prior=False)
+
+
+def dcc_adversarial_prior_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """:func:`dcc_adversarial_term` with the action prior P0 in place of P."""
+    return _dcc_adversarial(m, b, o, prior=True)
+
+
+def dynamics_cycle_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """DCC's dynamics cycle: L1(T_X(G(y_t), P(u_t)), G(y_t+1))."""
+    return _dynamics_cycle(m, b, o, prior=False)
+
+
+def dynamics_cycle_prior_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """:func:`dynamics_cycle_term` with the action prior P0 in place of P."""
+    return _dynamics_cycle(m, b, o, prior=True)
+
+
+def action_adversarial_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """H(a_t) should look like target actions to D_U, P(u_t) like source actions to D_A (DCC, CycleGAN)."""
+    assert m.P is not None and m.D_A is not None and m.D_U is not None, "the action adversarial needs P, D_A and D_U"
+    return (losses.adversarial_generator_loss(m.D_U(m.H(b["x"], b["a"])[0]), o.adversarial)
+            + losses.adversarial_generator_loss(m.D_A(m.P(b["y"], b["u"])[0]), o.adversarial))
+
+
+def action_cycle_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """L1(P(H(a)), a) + L1(H(P(u)), u) (DCC, CycleGAN); a stateful map reads the translated state."""
+    assert m.P is not None, "the action cycle needs the map P"
+    u_of_a, a_of_u = m.H(b["x"], b["a"])[0], m.P(b["y"], b["u"])[0]
+    y_of_x, x_of_y = (m.F(b["x"]), m.G(b["y"])) if m.H.uses_state else (b["y"], b["x"])  # ignored by state-free maps
+    return losses.action_cycle_loss(b["a"], m.P(y_of_x, u_of_a)[0], b["u"], m.H(x_of_y, a_of_u)[0], o.per_dim)
+
+
 #: term name -> (function, name of its weight in :class:`LossWeights`)
 LOSS_TERMS: dict[str, tuple[LossTerm, str]] = {
     "adversarial": (adversarial_term, "adversarial"),
@@ -193,6 +260,12 @@ LOSS_TERMS: dict[str, tuple[LossTerm, str]] = {
     "effect_GP": (effect_gp_term, "effect"),
     "effect_prior_FH": (effect_prior_fh_term, "effect"),
     "effect_prior_GP": (effect_prior_gp_term, "effect"),
+    "dcc_adversarial": (dcc_adversarial_term, "adversarial"),
+    "dcc_adversarial_prior": (dcc_adversarial_prior_term, "adversarial"),
+    "dynamics_cycle": (dynamics_cycle_term, "dynamics_cycle"),
+    "dynamics_cycle_prior": (dynamics_cycle_prior_term, "dynamics_cycle"),
+    "action_adversarial": (action_adversarial_term, "action_adversarial"),
+    "action_cycle": (action_cycle_term, "action_cycle"),
 }
 
 
@@ -211,6 +284,39 @@ def discriminator_loss(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tens
     )
 
 
+def action_discriminator_loss(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """D_A on real source actions vs P(u), D_U on real target actions vs H(a) (detached)."""
+    assert m.P is not None and m.D_A is not None and m.D_U is not None
+    with torch.no_grad():
+        fake_u, fake_a = m.H(b["x"], b["a"])[0], m.P(b["y"], b["u"])[0]
+    return (losses.adversarial_discriminator_loss(m.D_U(b["u"]), m.D_U(fake_u), o.adversarial)
+            + losses.adversarial_discriminator_loss(m.D_A(b["a"]), m.D_A(fake_a), o.adversarial))
+
+
+def _dcc_state_discriminator_loss(m: TransferModel, b: Batch, o: LossOptions, prior: bool) -> torch.Tensor:
+    assert m.T_X is not None
+    with torch.no_grad():
+        x = m.G(b["y"])
+        predicted = m.T_X(x, _translated_source_action(m, b, prior))
+    real = m.D_X(b["x"])
+    return (losses.adversarial_discriminator_loss(real, m.D_X(x), o.adversarial)
+            + losses.adversarial_discriminator_loss(real, m.D_X(predicted), o.adversarial))
+
+
+#: discriminator set -> its loss; a phase names the sets it trains (:attr:`Phase.adversarial`)
+DISCRIMINATORS: dict[str, LossTerm] = {
+    "states": discriminator_loss,  # D_X and D_Y on translated states (ECC, CycleGAN)
+    "actions": action_discriminator_loss,  # D_A and D_U (DCC, CycleGAN)
+    "source_states": lambda m, b, o: _dcc_state_discriminator_loss(m, b, o, prior=False),  # D_X on G(y) and T_X(G(y), P(u)) (DCC)
+    "source_states_prior": lambda m, b, o: _dcc_state_discriminator_loss(m, b, o, prior=True),  # the same with P0
+}
+
+
+def discriminators_loss(names: Sequence[str], m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """The summed losses of the discriminator sets ``names``."""
+    return sum(DISCRIMINATORS[name](m, b, o) for name in names)  # type: ignore[return-value]
+
+
 @dataclass(frozen=True)
 class Phase:
     """One phase of an outer iteration of Algorithm 2.
@@ -219,17 +325,22 @@ class Phase:
         name: for logs.
         terms: loss terms (keys of :data:`LOSS_TERMS`) summed, with their weights.
         steps: name of the :class:`~morphtransfer.config.TrainConfig` field with its length.
-        adversarial: whether the discriminators are trained in this phase.
+        adversarial: the discriminator sets trained in this phase.
     """
 
     name: str
     terms: tuple[str, ...]
     steps: str
-    adversarial: bool = False
+    #: the discriminator sets (keys of :data:`DISCRIMINATORS`) trained in this phase
+    adversarial: tuple[str, ...] = ()
     #: name of the TrainConfig field scaling the state maps' learning rate (None: 1)
     state_lr_scale: str | None = None
     #: run only in the first outer iteration (a warm start)
     first_iteration_only: bool = False
+    #: run in every outer iteration but the first (what replaces a warm start)
+    after_first_iteration: bool = False
+    #: which maps this phase's updates move ("state_maps", "action_maps"); the others are held
+    trains: tuple[str, ...] = ("state_maps", "action_maps")
 
 
 @dataclass(frozen=True)
@@ -244,6 +355,14 @@ class Method:
     selection_terms: tuple[str, ...] = ()
     #: needs ``config.action_prior`` (a hand-made joint correspondence)
     needs_action_prior: bool = False
+    #: trains the inverse-dynamics models first (the effect terms read them)
+    inverse_models: bool = True
+    #: trains and freezes the source's forward model T_X first (DCC)
+    forward_model: bool = False
+    #: H: a -> u and P: u -> a take no state (DCC, CycleGAN)
+    state_free_actions: bool = False
+    #: builds D_A and D_U on actions (DCC, CycleGAN)
+    action_discriminators: bool = False
 
     def build(self, x_dim: int, a_low, a_high, y_dim: int, u_low, u_high, nets: NetConfig,
               action_prior: ActionPriorConfig | Sequence[ActionPriorConfig] | None = None,
@@ -262,7 +381,9 @@ class Method:
 
         def make(members: int = 1, prior=None) -> TransferModel:
             return TransferModel(x_dim, a_low, a_high, y_dim, u_low, u_high, nets, symmetric=self.symmetric,
-                                 action_prior=prior if self.needs_action_prior else None, members=members)
+                                 action_prior=prior if self.needs_action_prior else None, members=members,
+                                 state_free_actions=self.state_free_actions, action_discriminators=self.action_discriminators,
+                                 forward_model=self.forward_model)
 
         if seeds is None:
             return make(prior=priors[0])
@@ -277,7 +398,7 @@ class Method:
 
 
 # lambda2 = 0: adversarial + state cycle (Eq. 4-6) train G and F.
-STATE_PHASE = Phase("phase1 (lambda2=0)", ("adversarial", "state_cycle"), "phase1_steps", adversarial=True)
+STATE_PHASE = Phase("phase1 (lambda2=0)", ("adversarial", "state_cycle"), "phase1_steps", adversarial=("states",))
 
 METHODS: dict[str, Method] = {
     "ecc": Method(
@@ -300,13 +421,52 @@ METHODS: dict[str, Method] = {
         "correspondence (action_prior), then all terms together with a learned H and P kept at the prior",
         (
             Phase("warm start (action prior)", ("adversarial", "state_cycle", "effect_prior_FH", "effect_prior_GP"),
-                  "phase1_steps", adversarial=True, first_iteration_only=True),
+                  "phase1_steps", adversarial=("states",), first_iteration_only=True),
             Phase("joint (lambda1, lambda2 > 0)", ("adversarial", "state_cycle", "effect_FH", "effect_prior_GP"), "phase2_steps",
-                  adversarial=True, state_lr_scale="phase2_state_lr_scale"),
+                  adversarial=("states",), state_lr_scale="phase2_state_lr_scale"),
         ),
         symmetric=True,  # P is built (and saved) but never trained: the public code keeps it at the prior
         selection_terms=("state_cycle", "effect_FH", "effect_prior_GP"),
         needs_action_prior=True,
+    ),
+    "cyclegan": Method(
+        "cyclegan",
+        "CycleGAN baseline: state maps by adversarial + state cycle, state-free action maps by action adversarial + "
+        "action cycle; no dynamics or effect term",
+        (STATE_PHASE, Phase("actions", ("action_adversarial", "action_cycle"), "phase2_steps", adversarial=("actions",))),
+        selection_terms=("state_cycle", "action_cycle"),
+        inverse_models=False,
+        state_free_actions=True,
+        action_discriminators=True,
+    ),
+    # DCC as its official code (sjtuzq/Cycle_Dynamics, cross_morphology/cycle_transfer/) trains it: the ECC paper
+    # writes DCC's equations mirrored (F: X -> Y and a target forward model) but says it followed that code, as we do.
+    # `trains` says which maps a phase moves (the code's learning rates of 0); every discriminator trains in every
+    # phase. Not reproduced: the code's pool of 128 past fakes for the discriminators.
+    "dcc": Method(
+        "dcc",
+        "Dynamics cycle-consistency (DCC) baseline: G alone, the source's frozen forward model, state-free action maps; "
+        "alternating state-map and action-map phases, the first state-map phase with the action prior as H and P",
+        (
+            Phase("state map (action prior)", ("dcc_adversarial_prior", "dynamics_cycle_prior"), "phase1_steps",
+                  adversarial=("source_states_prior",), first_iteration_only=True, trains=("state_maps",)),
+            Phase("state map", ("dcc_adversarial", "dynamics_cycle"), "phase1_steps",
+                  adversarial=("source_states", "actions"), after_first_iteration=True, trains=("state_maps",)),
+            Phase("action maps", ("dcc_adversarial", "dynamics_cycle", "action_adversarial", "action_cycle"), "phase2_steps",
+                  adversarial=("source_states", "actions"), trains=("action_maps",)),
+        ),
+        selection_terms=("dynamics_cycle", "action_cycle"),
+        needs_action_prior=True,
+        inverse_models=False,
+        forward_model=True,
+        state_free_actions=True,
+        action_discriminators=True,
+    ),
+    "random": Method(
+        "random",
+        "Reference row: the maps as initialised, untrained (what no learning gives)",
+        (),
+        inverse_models=False,
     ),
 }
 

@@ -112,14 +112,19 @@ class GaussianHead(nn.Module):
 
 
 class ActionMap(GaussianHead):
-    """H: (x, a) -> u or P: (y, u) -> a, a Gaussian over the other domain's actions."""
+    """H: (x, a) -> u or P: (y, u) -> a, a Gaussian over the other domain's actions.
+
+    ``state_dim=0`` makes a state-free map (DCC's and CycleGAN's a -> u): it takes the
+    state argument, for one interface, and ignores it.
+    """
 
     def __init__(self, state_dim: int, action_dim: int, low: np.ndarray, high: np.ndarray, hidden: Sequence[int], min_std: float, max_std: float,
                  members: int = 1):
         super().__init__(state_dim + action_dim, low, high, hidden, min_std, max_std, members)
+        self.uses_state = state_dim > 0
 
     def forward(self, state: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # type: ignore[override]
-        return super().forward(torch.cat([state, action], dim=-1))
+        return super().forward(torch.cat([state, action], dim=-1) if self.uses_state else action)
 
 
 class InverseDynamics(GaussianHead):
@@ -133,6 +138,23 @@ class InverseDynamics(GaussianHead):
         return super().forward(torch.cat([state, next_state], dim=-1))
 
     def freeze(self) -> InverseDynamics:
+        """Fix the parameters: gradients still flow *through* the model, never into it."""
+        for p in self.parameters():
+            p.requires_grad_(False)
+        return self.eval()
+
+
+class ForwardModel(nn.Module):
+    """T_X(x_t, a_t) -> x_t+1 in normalised state space (DCC's source dynamics model), deterministic."""
+
+    def __init__(self, state_dim: int, action_dim: int, hidden: Sequence[int], members: int = 1):
+        super().__init__()
+        self.net = mlp(state_dim + action_dim, state_dim, hidden, members=members)
+
+    def forward(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([state, action], dim=-1))
+
+    def freeze(self) -> ForwardModel:
         """Fix the parameters: gradients still flow *through* the model, never into it."""
         for p in self.parameters():
             p.requires_grad_(False)

@@ -26,8 +26,8 @@ from tqdm.auto import tqdm
 from morphtransfer import losses
 from morphtransfer.config import InverseDynamicsConfig, TransferConfig
 from morphtransfer.data import DatasetError, Normalizer, Transitions
-from morphtransfer.methods import LOSS_TERMS, NOISE, Batch, LossOptions, Method, TransferModel, discriminator_loss, weighted_loss
-from morphtransfer.nets import InverseDynamics, MemberLinear
+from morphtransfer.methods import LOSS_TERMS, NOISE, Batch, LossOptions, Method, TransferModel, discriminators_loss, weighted_loss
+from morphtransfer.nets import ForwardModel, InverseDynamics, MemberLinear
 
 #: Held-out transitions used by the unpaired selection criterion (a fixed subset).
 MAX_HOLDOUT = 20_000
@@ -136,38 +136,64 @@ def train_inverse_dynamics(
     public code's deterministic inverse model; its std is unused). Returns each
     member's history and throughput.
     """
+    action_dim = len(model.low)
+
+    def loss(b: dict[str, torch.Tensor]) -> torch.Tensor:
+        mean, std = model(b["x"], b["x_next"])
+        eps = torch.zeros_like(mean) if noise is None else _noise((cfg.batch_size, action_dim), noise)
+        return losses.inverse_dynamics_loss(b["a"], mean, std, noise=eps)  # one value per member
+
+    return _pretrain(model, loss, data, cfg, seeds, f"inverse dynamics {name}", progress, log_every, scale, fused_adam)
+
+
+def train_forward_model(
+    model: ForwardModel, data: Sequence[dict[str, torch.Tensor]], cfg: InverseDynamicsConfig, seeds: Sequence[int],
+    progress: bool = True, log_every: int = 500, scale: dict[str, Sequence[Normalizer]] | None = None,
+    fused_adam: bool = False, per_dim: bool = True,
+) -> list[dict]:
+    """Fit the source's forward model T_X(x, a) -> x' with L1 (DCC), on the inverse models' schedule, then freeze it.
+
+    Member k samples with a generator seeded ``seeds[k] + 3`` (the inverse models use ``seeds[k]`` and ``+ 1``).
+    """
+
+    def loss(b: dict[str, torch.Tensor]) -> torch.Tensor:
+        return losses.forward_model_loss(b["x_next"], model(b["x"], b["a"]), per_dim)
+
+    return _pretrain(model, loss, data, cfg, [s + 3 for s in seeds], "forward model source", progress, log_every, scale, fused_adam)
+
+
+def _pretrain(model: InverseDynamics | ForwardModel, loss: Callable[[dict[str, torch.Tensor]], torch.Tensor],
+              data: Sequence[dict[str, torch.Tensor]], cfg: InverseDynamicsConfig, seeds: Sequence[int], name: str,
+              progress: bool, log_every: int, scale: dict[str, Sequence[Normalizer]] | None, fused_adam: bool) -> list[dict]:
+    """Minimise ``loss(batch)`` (one value per member) on ``cfg``'s schedule, then freeze ``model``."""
     sample = MemberSampler(data, cfg.batch_size, [torch.Generator().manual_seed(s) for s in seeds], scale)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, fused=fused_adam or None)
     milestones = [int(f * cfg.steps) for f in cfg.lr_halve_at]
     schedule = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=milestones, gamma=0.5)
-    bar = tqdm(range(cfg.steps), desc=f"inverse dynamics {name}", disable=not progress, dynamic_ncols=True)
+    bar = tqdm(range(cfg.steps), desc=name, disable=not progress, dynamic_ncols=True)
     pending: list[torch.Tensor] = []
     history: list[list[dict]] = [[] for _ in seeds]
-    action_dim = len(model.low)
     start = time.perf_counter()
     for step in bar:
-        b = sample()
-        mean, std = model(b["x"], b["x_next"])
-        eps = torch.zeros_like(mean) if noise is None else _noise((cfg.batch_size, action_dim), noise)
-        loss = losses.inverse_dynamics_loss(b["a"], mean, std, noise=eps)  # one value per member
+        value = loss(sample())
         opt.zero_grad(set_to_none=True)
-        loss.sum().backward()
+        value.sum().backward()
         opt.step()
         schedule.step()
-        pending.append(loss.detach())
+        pending.append(value.detach())
         if (step + 1) % log_every == 0 or step + 1 == cfg.steps:
             values = torch.stack(pending).mean(dim=0).tolist()
             pending.clear()
-            for k, value in enumerate(values):
-                if not math.isfinite(value):
-                    raise TrainingDivergedError(f"inverse dynamics {name}: loss of seed {seeds[k]} became {value} at step {step + 1}")
-                history[k].append({"step": step + 1, "loss": value})
+            for k, v in enumerate(values):
+                if not math.isfinite(v):
+                    raise TrainingDivergedError(f"{name}: loss of seed {seeds[k]} became {v} at step {step + 1}")
+                history[k].append({"step": step + 1, "loss": v})
             bar.set_postfix(loss=" ".join(f"{v:.3f}" for v in values))
     elapsed = time.perf_counter() - start
     model.freeze()
     rate = cfg.steps / max(elapsed, 1e-9)
     if progress:
-        print(f"inverse dynamics {name}: {rate:.0f} grad steps/s, {rate * cfg.batch_size * len(seeds):.0f} transitions/s")
+        print(f"{name}: {rate:.0f} grad steps/s, {rate * cfg.batch_size * len(seeds):.0f} transitions/s")
     return [{"history": h, "grad_steps_per_s": rate, "members": len(seeds)} for h in history]
 
 
@@ -238,14 +264,20 @@ def fit_maps(
     noise = [torch.Generator().manual_seed(s) for s in seeds]
     inverse_noise = None if options.deterministic_inverse else noise
     state_keys = {"x": source_norms, "x_next": source_norms}
-    for k, r in enumerate(train_inverse_dynamics(model.inv_X, sx, config.inverse_dynamics, seeds, "source", inverse_noise, progress,
-                                                 scale=state_keys, fused_adam=train.fused_adam)):
-        reports[k].inverse_dynamics["source"] = r
     target_data = [{"x": t["y"], "a": t["u"], "x_next": t["y_next"]} for t in ty]
-    for k, r in enumerate(train_inverse_dynamics(model.inv_Y, target_data, config.inverse_dynamics, [s + 1 for s in seeds], "target",
-                                                 inverse_noise, progress, scale={"x": target_norms, "x_next": target_norms},
-                                                 fused_adam=train.fused_adam)):
-        reports[k].inverse_dynamics["target"] = r
+    if method.inverse_models:
+        for k, r in enumerate(train_inverse_dynamics(model.inv_X, sx, config.inverse_dynamics, seeds, "source", inverse_noise, progress,
+                                                     scale=state_keys, fused_adam=train.fused_adam)):
+            reports[k].inverse_dynamics["source"] = r
+        for k, r in enumerate(train_inverse_dynamics(model.inv_Y, target_data, config.inverse_dynamics, [s + 1 for s in seeds], "target",
+                                                     inverse_noise, progress, scale={"x": target_norms, "x_next": target_norms},
+                                                     fused_adam=train.fused_adam)):
+            reports[k].inverse_dynamics["target"] = r
+    if method.forward_model:
+        assert model.T_X is not None
+        for k, r in enumerate(train_forward_model(model.T_X, sx, config.inverse_dynamics, seeds, progress, scale=state_keys,
+                                                  fused_adam=train.fused_adam, per_dim=options.per_dim)):
+            reports[k].inverse_dynamics["source forward model"] = r
 
     holdouts: list[Batch] = []
     if holdouts_given:
@@ -300,10 +332,12 @@ def fit_maps(
                 for key in rows:  # the other entries (action boxes, prior indices) never change
                     best_state[key][k] = state[key][k]
 
+    held = {"state_maps": model.state_map_parameters(), "action_maps": model.action_map_parameters()}
     for iteration in range(train.iterations):
         for phase_index, phase in enumerate(method.phases):
-            if phase.first_iteration_only and iteration > 0:
+            if (phase.first_iteration_only and iteration > 0) or (phase.after_first_iteration and iteration == 0):
                 continue
+            frozen = [p for group, params in held.items() if group not in phase.trains for p in params]
             steps = int(getattr(train, phase.steps))
             selects = phase_index == len(method.phases) - 1  # after the maps of actions are trained
             label = f"iter {iteration + 1}/{train.iterations} {phase.name}"
@@ -315,7 +349,7 @@ def fit_maps(
             for step in range(steps):
                 batch = {**sample_x(), **sample_y()}
                 if phase.adversarial:
-                    d_loss = discriminator_loss(model, batch, options)
+                    d_loss = discriminators_loss(phase.adversarial, model, batch, options)
                     opt_disc.zero_grad(set_to_none=True)
                     d_loss.sum().backward()
                     opt_disc.step()
@@ -323,6 +357,8 @@ def fit_maps(
                 loss, parts = weighted_loss(phase, model, batch, train.weights, options)
                 opt_maps.zero_grad(set_to_none=True)
                 loss.sum().backward()
+                for p in frozen:  # held maps: no update and no change to their Adam moments
+                    p.grad = None
                 opt_maps.step()
                 pending.append(torch.stack([loss.detach(), *(p.detach() for p in parts.values())]))  # [terms + 1, members]
                 global_step += 1
