@@ -333,6 +333,16 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from morphtransfer.bench import load_bench, run_bench
+
+    spec = load_bench(args.file)
+    result = run_bench(spec, out=args.out, workers=args.workers, ray_address=args.ray)
+    print(f"bench {spec.name}: {len(result.runs)} runs ({result.computed} computed, {len(result.runs) - result.computed} read back); "
+          f"wrote {result.out / 'TABLE.md'}, results.json, results.csv")
+    return 0
+
+
 def cmd_train_source(args: argparse.Namespace) -> int:
     from morphtransfer.sources import train_source
 
@@ -409,6 +419,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--run-dir", help="checkpoint/results folder (default: runs/sources/<Name>-v0-seed<seed>)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=cmd_train_source)
+
+    p = sub.add_parser("bench", help="methods x pairs x seeds from a bench file: results.json, results.csv, TABLE.md")
+    p.add_argument("file", help="a bench YAML, e.g. benchmarks/smoke.yaml (see morphtransfer.bench)")
+    p.add_argument("--out", help="output folder (default: runs/bench/<name>); finished runs there are read back, not rerun")
+    p.add_argument("--workers", type=int, default=1, help="local worker processes, one run each (default 1)")
+    p.add_argument("--ray", metavar="ADDRESS", help="send each run to this Ray cluster as a task (optional extra [ray])")
+    p.set_defaults(func=cmd_bench)
     return parser
 
 

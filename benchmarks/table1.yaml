@@ -1,0 +1,12 @@
+# The paper's Table I on the three locomotion pairs: every method, 5 seeds, 10 evaluation
+# episodes each, both selection criteria (reward-free, and the target-return oracle the
+# paper's numbers come from). ~180 runs of 8-20 min each on one core: run it with
+# --workers (or --ray ADDRESS) and let it resume.
+#   morphtransfer bench benchmarks/table1.yaml --workers 2
+name: table1
+pairs: [halfcheetah-3leg, swimmer-4link, ant-5leg]
+methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]
+seeds: 0-4
+criteria: [unpaired, target-return]
+method_set:
+  ecc-prior: [train.effect_loss=l1]   # the public code's recipe (--preset public-code)

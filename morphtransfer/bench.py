@@ -1,0 +1,447 @@
+"""Benchmarks by one command: methods x pairs x seeds from a YAML bench file.
+
+A bench file (``benchmarks/smoke.yaml``, ``table1.yaml``, ``table3.yaml``) names the
+pairs, the methods, the seeds and the selection criteria, and what to set on every run
+(presets, ``--set``-style overrides, per method, and a sweep over one config value)::
+
+    name: table1
+    pairs: [halfcheetah-3leg, swimmer-4link, ant-5leg]
+    methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]
+    seeds: 0-4
+    criteria: [unpaired, target-return]   # reward-free, and the paper's oracle
+    presets: []
+    set: []                               # e.g. [eval.episodes=10]
+    method_set: {ecc-prior: [train.effect_loss=l1]}
+    sweep: {data.episodes: [1000, 2000]}  # Table III: one run per value
+
+Each run is one fit and one evaluation (the transferred policy, plus the source policy
+in its own robot and random actions in the target, computed once per pair). A run is
+identified by the hash of everything that decides its result (pair, method, the full
+resolved config, criterion): a finished run's ``run.json`` is read back, never
+recomputed, so an interrupted bench resumes where it stopped. Runs go to local worker
+processes (``workers``) or, with ``ray_address``, to a Ray cluster (optional extra
+``[ray]``), one task per run with its CPU request.
+
+The bench writes ``results.json`` (runs and cells), ``results.csv`` (one row per run)
+and ``TABLE.md`` (Table I's layout, one table per criterion): per cell the mean +- std
+over seeds (the paper's statistic), the interquartile mean with a 95% bootstrap
+interval over seeds (:func:`iqm_interval`; the ``rliable`` statistic), and the share
+of the random-to-oracle gap closed.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import csv
+import dataclasses
+import hashlib
+import json
+import math
+import multiprocessing
+import os
+import platform
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from tqdm.auto import tqdm
+
+from morphtransfer.config import SELECTION_CRITERIA, TransferConfig, load_transfer_config, to_dict
+
+#: The paper's Table I (5 seeds x 10 episodes, mean +- std, target-return selection), for the ratio column.
+#: ``ecc-prior`` is compared with the paper's ECC too: the paper's numbers come from its public code, which
+#: trains ECC that way.
+PAPER_TABLE1: dict[str, dict[str, tuple[float, float | None]]] = {
+    "halfcheetah-3leg": {"oracle": (6773, 44), "random": (-266, None), "cyclegan": (-66, None), "dcc": (1362, 176),
+                         "ecc": (1981, 73), "ecc-prior": (1981, 73), "ecc-nosym": (1427, 102)},
+    "swimmer-4link": {"oracle": (302, 6), "random": (-5, None), "cyclegan": (8, None), "dcc": (54, 18),
+                      "ecc": (207, 22), "ecc-prior": (207, 22), "ecc-nosym": (55, 33)},
+    "ant-5leg": {"oracle": (4320, 49), "random": (-214, None), "cyclegan": (29, None), "dcc": (671, 190),
+                 "ecc": (872, 78), "ecc-prior": (872, 78), "ecc-nosym": (720, 159)},
+}
+
+#: Run-identity version: bump when what a run computes changes, so cached runs are not reused.
+RUN_FORMAT = 1
+
+
+# ---------------------------------------------------------------------------- the bench file
+@dataclass(frozen=True)
+class Run:
+    """One cell's one seed: a fit and its evaluation."""
+
+    pair: str
+    method: str
+    seed: int
+    criterion: str
+    overrides: tuple[str, ...]
+    presets: tuple[str, ...]
+    variant: str = ""  #: the sweep value, as ``key=value`` ("" without a sweep)
+    threads: int = 1
+
+    def config(self) -> TransferConfig:
+        """The run's full config: the pair's YAML, the presets, the overrides, then method, seed and criterion."""
+        import morphtransfer_envs
+
+        pair = morphtransfer_envs.get_pair(self.pair)
+        overrides = [*self.overrides, f"method={self.method}", f"seed={self.seed}", f"selection.criterion={self.criterion}",
+                     f"train.threads={self.threads}"]
+        if not pair.config:
+            overrides.insert(0, f"pair={pair.name}")
+        return load_transfer_config(pair.config or None, overlays=list(self.presets), overrides=overrides)
+
+    def key(self) -> str:
+        """The hash of everything that decides the run's result."""
+        import morphtransfer_envs
+
+        pair = morphtransfer_envs.get_pair(self.pair)
+        ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": to_dict(self.config()),
+                 "criterion": self.criterion}
+        return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    @property
+    def cell(self) -> str:
+        return f"{self.pair} / {self.method}" + (f" / {self.variant}" if self.variant else "") + f" / {self.criterion}"
+
+
+@dataclass
+class BenchSpec:
+    """A bench file, validated: which runs to make.
+
+    Attributes:
+        name: the bench's name (the default output folder is ``runs/bench/<name>``).
+        pairs: registered pair names (``morphtransfer pairs``).
+        methods: keys of :data:`morphtransfer.methods.METHODS`.
+        seeds: run seeds.
+        criteria: selection criteria, each a run of its own (``unpaired``: reward-free;
+            ``target-return``: the oracle the paper's numbers come from).
+        presets: config overlays applied to every run.
+        set: ``key=value`` overrides for every run.
+        method_set: more overrides for the runs of one method.
+        sweep: at most one config key and its values, one run per value (Table III).
+        cpus_per_run: the CPU request of each run (Ray) and its torch threads.
+    """
+
+    name: str
+    pairs: list[str]
+    methods: list[str]
+    seeds: list[int]
+    criteria: list[str] = field(default_factory=lambda: ["unpaired"])
+    presets: list[str] = field(default_factory=list)
+    set: list[str] = field(default_factory=list)
+    method_set: dict[str, list[str]] = field(default_factory=dict)
+    sweep: dict[str, list[Any]] = field(default_factory=dict)
+    cpus_per_run: int = 1
+
+    def __post_init__(self) -> None:
+        import morphtransfer_envs
+        from morphtransfer.methods import METHODS
+
+        known_pairs = set(morphtransfer_envs.list_pairs())
+        for kind, given, known in (("pair", self.pairs, known_pairs), ("method", self.methods, set(METHODS)),
+                                   ("criterion", self.criteria, set(SELECTION_CRITERIA) - {"last"})):
+            if not given:
+                raise ValueError(f"bench {self.name!r}: no {kind} given")
+            bad = [g for g in given if g not in known]
+            if bad:
+                raise ValueError(f"bench {self.name!r}: unknown {kind}(s) {bad}; known: {', '.join(sorted(known))}")
+        unknown = sorted(set(self.method_set) - set(self.methods))
+        if unknown:
+            raise ValueError(f"bench {self.name!r}: method_set names methods the bench does not run: {unknown}")
+        if len(self.sweep) > 1:
+            raise ValueError(f"bench {self.name!r}: sweep takes one config key, got {sorted(self.sweep)}")
+        if any(not isinstance(v, list) or not v for v in self.sweep.values()):
+            raise ValueError(f"bench {self.name!r}: sweep values must be a non-empty list")
+        if not self.seeds:
+            raise ValueError(f"bench {self.name!r}: no seeds given")
+        if self.cpus_per_run < 1:
+            raise ValueError(f"bench {self.name!r}: cpus_per_run must be >= 1, got {self.cpus_per_run}")
+        for run in self.runs():  # every config is built (and so checked) before any work starts
+            run.config()
+
+    def runs(self) -> list[Run]:
+        """Every run, pair by pair, sweep value, method, criterion, then seed."""
+        key, values = next(iter(self.sweep.items()), (None, [None]))
+        out = []
+        for pair in self.pairs:
+            for value in values:
+                variant = f"{key}={value}" if key else ""
+                for method in self.methods:
+                    for criterion in self.criteria:
+                        for seed in self.seeds:
+                            overrides = [*self.set, *self.method_set.get(method, []), *([variant] if variant else [])]
+                            out.append(Run(pair, method, seed, criterion, tuple(overrides), tuple(self.presets), variant,
+                                           self.cpus_per_run))
+        return out
+
+
+def load_bench(path: str | Path) -> BenchSpec:
+    """Read and validate a bench file; unknown keys, pairs, methods and bad config values fail here."""
+    from morphtransfer.cli import parse_seeds
+
+    raw = yaml.safe_load(Path(path).read_text()) or {}
+    if not isinstance(raw, dict):
+        raise ValueError(f"{path}: a bench file is a mapping")
+    names = {f.name for f in dataclasses.fields(BenchSpec)}
+    unknown = sorted(set(raw) - names)
+    if unknown:
+        raise ValueError(f"{path}: unknown keys {unknown}; known: {', '.join(sorted(names))}")
+    raw.setdefault("name", Path(path).stem)
+    seeds = raw.get("seeds", [0])
+    raw["seeds"] = parse_seeds(str(seeds)) if isinstance(seeds, (str, int)) else [int(s) for s in seeds]
+    return BenchSpec(**raw)
+
+
+
+
+# ---------------------------------------------------------------------------- one run
+def machine() -> dict[str, Any]:
+    """Where a run ran: host, CPU count, Python and the library versions."""
+    from morphtransfer.data import library_versions
+
+    return {"host": platform.node(), "cpus": os.cpu_count(), "python": platform.python_version(), **library_versions()}
+
+
+def baselines(pair_name: str, config: TransferConfig) -> dict[str, Any]:
+    """The source policy in its own robot (the oracle) and random actions in the target."""
+    import morphtransfer_envs
+    from morphtransfer import zoo
+    from morphtransfer.domains import as_domain
+    from morphtransfer.evaluation import evaluate_in_env
+
+    pair, e = morphtransfer_envs.get_pair(pair_name), config.eval
+    source, target = as_domain(pair.source_id, "source"), as_domain(pair.target_id, "target")
+    policy = zoo.load_policy(pair.source_id)
+    oracle = evaluate_in_env(source.make_env("source"), policy, e.episodes, e.seed, num_envs=e.num_envs, make_env=source.env_factory())
+    random = evaluate_in_env(target.make_env("target"), None, e.episodes, e.seed, num_envs=e.num_envs, make_env=target.env_factory())
+    return {"oracle": oracle["returns"], "random": random["returns"]}
+
+
+def run_one(run: Run) -> dict[str, Any]:
+    """Fit and evaluate one run (a worker's job): the transferred policy's returns and alignment error."""
+    import torch
+
+    import morphtransfer_envs
+    from morphtransfer import zoo
+    from morphtransfer.domains import as_domain
+    from morphtransfer.evaluation import evaluate_transfer
+    from morphtransfer.maps import fit
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    torch.set_num_threads(run.threads)
+    pair, config = morphtransfer_envs.get_pair(run.pair), run.config()
+    policy = zoo.load_policy(pair.source_id)
+    start = time.time()
+    maps, report = fit(pair.source_id, pair.target_id, config=config, policy=policy, progress=False)
+    fit_seconds = time.time() - start
+    target = as_domain(pair.target_id, "target")
+    e = config.eval
+    result = evaluate_transfer(CrossDomainTransferWrapper(target.make_env("target"), maps), policy, episodes=e.episodes, seed=e.seed,
+                               deterministic=e.deterministic, source_coords=pair.source_coords, target_coords=pair.target_coords,
+                               num_envs=e.num_envs, make_env=target.env_factory())
+    return {"run": dataclasses.asdict(run), "key": run.key(), "returns": result["returns"],
+            "alignment_l2_per_step": result.get("alignment_l2_per_step"), "alignment_l2_mean": result.get("alignment_l2_mean"),
+            "selection": report.selection, "action_prior": report.action_prior, "fit_seconds": round(fit_seconds, 1),
+            "seconds": round(time.time() - start, 1), "machine": machine()}
+
+
+# ---------------------------------------------------------------------------- statistics
+def iqm(scores: Sequence[float]) -> float:
+    """The interquartile mean: the mean of the middle 50% (``scipy.stats.trim_mean(x, 0.25)``, as ``rliable``)."""
+    x = np.sort(np.asarray(scores, dtype=float))
+    n = len(x)
+    cut = int(0.25 * n)
+    return float(x[cut : n - cut].mean())
+
+
+def iqm_interval(scores: Sequence[float], reps: int = 2000, confidence: float = 0.95, seed: int = 0) -> tuple[float, float]:
+    """A percentile-bootstrap interval of the IQM over seeds (``rliable``'s interval for one task).
+
+    Seeds are resampled with replacement ``reps`` times; with one task the stratified
+    bootstrap of ``rliable`` is this plain one. ``(nan, nan)`` for fewer than 2 seeds.
+    """
+    x = np.asarray(scores, dtype=float)
+    if len(x) < 2:
+        return (math.nan, math.nan)
+    rng = np.random.default_rng(seed)
+    stats = np.array([iqm(x[rng.integers(0, len(x), len(x))]) for _ in range(reps)])
+    alpha = (1 - confidence) / 2
+    return float(np.quantile(stats, alpha)), float(np.quantile(stats, 1 - alpha))
+
+
+def cell_summary(seed_means: Sequence[float], oracle: float, random: float) -> dict[str, Any]:
+    """A cell's statistics over seeds (each value one seed's mean return)."""
+    x = np.asarray(seed_means, dtype=float)
+    lo, hi = iqm_interval(x)
+    gap = oracle - random
+    return {"seeds": len(x), "mean": float(x.mean()), "std": float(x.std()), "iqm": iqm(x), "iqm_ci95": [lo, hi],
+            "share_of_oracle": float(x.mean() / oracle) if oracle else math.nan,
+            "share_of_random_to_oracle_gap": float((x.mean() - random) / gap) if gap else math.nan}
+
+
+# ---------------------------------------------------------------------------- the bench
+@dataclass
+class BenchResult:
+    """What :func:`run_bench` did: the folder, every run's record, and how many were computed (not read back)."""
+
+    out: Path
+    runs: list[dict[str, Any]]
+    computed: int
+
+
+def _write_atomic(path: Path, data: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    tmp.replace(path)  # a run interrupted while writing leaves no half file behind
+
+
+def _executor(workers: int, ray_address: str | None, cpus: int) -> Callable[[Iterable[Run]], Iterable[dict[str, Any]]]:
+    """A function that runs the runs and yields their records as they finish."""
+    if ray_address:
+        try:
+            import ray
+        except ImportError as exc:
+            raise ImportError("--ray needs Ray: pip install -e '.[ray]'") from exc
+
+        def on_ray(runs: Iterable[Run]) -> Iterable[dict[str, Any]]:
+            if not ray.is_initialized():
+                ray.init(address=ray_address)
+            task = ray.remote(num_cpus=cpus)(run_one)
+            pending = [task.remote(r) for r in runs]
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                yield ray.get(done[0])
+
+        return on_ray
+    if workers <= 1:
+        return lambda runs: (run_one(r) for r in runs)
+
+    def on_processes(runs: Iterable[Run]) -> Iterable[dict[str, Any]]:
+        # spawn: torch and MuJoCo in a forked child of a process that used them are not safe
+        with futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            for job in futures.as_completed([pool.submit(run_one, r) for r in runs]):
+                yield job.result()
+
+    return on_processes
+
+
+def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, ray_address: str | None = None,
+              progress: bool = True) -> BenchResult:
+    """Make every run of ``spec`` not already in ``out`` and write results.json, results.csv and TABLE.md."""
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    out = Path(out or f"runs/bench/{spec.name}")
+    runs = spec.runs()
+    records: dict[str, dict[str, Any]] = {}
+    todo = []
+    for run in runs:
+        path = out / "runs" / run.key() / "run.json"
+        if path.exists():
+            records[run.key()] = json.loads(path.read_text())
+        else:
+            todo.append(run)
+    # the oracle and random rows: once per pair and evaluation setting
+    references: dict[str, dict[str, Any]] = {}
+    reference_of: dict[str, str] = {}
+    for run in runs:
+        config = run.config()
+        ref = hashlib.sha256(json.dumps([run.pair, to_dict(config.eval)], sort_keys=True).encode()).hexdigest()[:16]
+        path = out / "baselines" / f"{run.pair}-{ref}.json"
+        if ref not in references:
+            if not path.exists():
+                _write_atomic(path, {"pair": run.pair, "eval": to_dict(config.eval), **baselines(run.pair, config)})
+            references[ref] = json.loads(path.read_text())
+        reference_of[run.key()] = ref
+    bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc=f"bench {spec.name}", disable=not progress, dynamic_ncols=True)
+    for record in _executor(workers, ray_address, spec.cpus_per_run)(todo):
+        _write_atomic(out / "runs" / record["key"] / "run.json", record)
+        records[record["key"]] = record
+        bar.update(1)
+        bar.set_postfix_str(f"{Run(**record['run']).cell}: {np.mean(record['returns']):.1f}")
+    bar.close()
+    ordered = [records[r.key()] for r in runs]
+    for record, run in zip(ordered, runs):
+        record["reference"] = references[reference_of[run.key()]]
+    write_tables(spec, out, ordered)
+    return BenchResult(out, ordered, len(todo))
+
+
+def _cells(records: list[dict[str, Any]]) -> dict[tuple[str, str, str, str], list[dict[str, Any]]]:
+    cells: dict[tuple[str, str, str, str], list[dict[str, Any]]] = {}
+    for r in records:
+        run = r["run"]
+        cells.setdefault((run["pair"], run["variant"], run["criterion"], run["method"]), []).append(r)
+    return cells
+
+
+def _fmt(x: float, digits: int = 1) -> str:
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
+
+
+def write_tables(spec: BenchSpec, out: Path, records: list[dict[str, Any]]) -> None:
+    """results.json, results.csv and TABLE.md from the runs' records."""
+    cells = []
+    for (pair, variant, criterion, method), rs in _cells(records).items():
+        ref = rs[0]["reference"]
+        oracle, random = float(np.mean(ref["oracle"])), float(np.mean(ref["random"]))
+        seed_means = [float(np.mean(r["returns"])) for r in sorted(rs, key=lambda r: r["run"]["seed"])]
+        paper = PAPER_TABLE1.get(pair, {}).get(method, (None, None))[0] if not variant else None
+        summary = cell_summary(seed_means, oracle, random)
+        cells.append({"pair": pair, "variant": variant, "criterion": criterion, "method": method,
+                      "seeds": sorted(r["run"]["seed"] for r in rs), "per_seed": seed_means, **summary,
+                      "oracle": oracle, "random": random, "paper": paper,
+                      "ours_over_paper": summary["mean"] / paper if paper else None,
+                      "fit_seconds": sum(r["fit_seconds"] for r in rs)})
+    (out / "results.json").write_text(json.dumps({"bench": dataclasses.asdict(spec), "cells": cells,
+                                                  "runs": [{k: v for k, v in r.items() if k != "reference"} for r in records]},
+                                                 indent=2))
+    with open(out / "results.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["pair", "variant", "method", "criterion", "seed", "return_mean", "return_std", "episodes", "alignment_l2_mean",
+                    "fit_seconds", "key"])
+        for r in records:
+            run = r["run"]
+            w.writerow([run["pair"], run["variant"], run["method"], run["criterion"], run["seed"], f"{np.mean(r['returns']):.3f}",
+                        f"{np.std(r['returns']):.3f}", len(r["returns"]), r.get("alignment_l2_mean"), r["fit_seconds"], r["key"]])
+    (out / "TABLE.md").write_text(table_markdown(spec, cells))
+
+
+def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
+    """Table I's layout, one table per selection criterion: a row per pair (and sweep value), a column per method."""
+    names = {"unpaired": "reward-free selection (held-out cycle terms; no target reward read)",
+             "target-return": "target-return selection (an oracle that reads target rewards, as the paper's numbers)"}
+    lines = [f"# Bench `{spec.name}`", "",
+             f"Seeds {', '.join(map(str, spec.seeds))}. Each cell: mean ± std over seeds of the per-seed mean return "
+             "(the paper's statistic); IQM [95% bootstrap interval over seeds]; the share of the random-to-oracle gap "
+             "closed (and of the oracle's return, where it is positive); and, where the paper has the cell, its number "
+             "and ours / paper. Oracle: the source policy in the source robot; random actions: in the target robot.", ""]
+    for criterion in spec.criteria:
+        lines += [f"## {names[criterion]}", "", "| pair | oracle | random actions | " + " | ".join(spec.methods) + " |",
+                  "|---|---|---|" + "---|" * len(spec.methods)]
+        rows: dict[tuple[str, str], dict[str, dict[str, Any]]] = {}
+        for c in cells:
+            if c["criterion"] == criterion:
+                rows.setdefault((c["pair"], c["variant"]), {})[c["method"]] = c
+        for (pair, variant), by_method in rows.items():
+            any_cell = next(iter(by_method.values()))
+            row = [f"{pair}" + (f" ({variant})" if variant else ""), _fmt(any_cell["oracle"]), _fmt(any_cell["random"])]
+            for method in spec.methods:
+                c = by_method.get(method)
+                if c is None:
+                    row.append("–")
+                    continue
+                lo, hi = c["iqm_ci95"]
+                text = f"{_fmt(c['mean'])} ± {_fmt(c['std'])}<br>IQM {_fmt(c['iqm'])} [{_fmt(lo)}, {_fmt(hi)}]"
+                text += f"<br>gap {c['share_of_random_to_oracle_gap']:.0%}"
+                if c["oracle"] > 0:
+                    text += f", oracle {c['share_of_oracle']:.0%}"
+                if c["ours_over_paper"] is not None:
+                    text += f"<br>paper {c['paper']:g}: ×{c['ours_over_paper']:.2f}"
+                row.append(text)
+            lines.append("| " + " | ".join(row) + " |")
+        lines.append("")
+    return "\n".join(lines)

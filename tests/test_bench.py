@@ -1,0 +1,110 @@
+"""`morphtransfer bench`: the smoke bench end to end, caching and resuming, bad bench files, the statistics."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from morphtransfer.bench import BenchSpec, iqm, iqm_interval, load_bench, run_bench
+from morphtransfer.cli import main
+
+SMOKE = Path(__file__).resolve().parent.parent / "benchmarks" / "smoke.yaml"
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "smoke"
+    assert main(["bench", str(SMOKE), "--out", str(out), "--workers", "2"]) == 0
+    return out
+
+
+def test_the_smoke_bench_writes_table_json_and_csv_for_every_method(smoke):
+    spec = load_bench(SMOKE)
+    results = json.loads((smoke / "results.json").read_text())
+    assert {c["method"] for c in results["cells"]} == set(spec.methods) == {"ecc", "ecc-nosym", "ecc-prior", "cyclegan", "dcc", "random"}
+    assert {c["criterion"] for c in results["cells"]} == {"unpaired", "target-return"}
+    assert len(results["runs"]) == len(spec.runs()) == 12
+    assert all(len(r["returns"]) == 3 and r["machine"]["cpus"] for r in results["runs"])
+    rows = (smoke / "results.csv").read_text().splitlines()
+    assert len(rows) == 1 + 12 and rows[0].startswith("pair,variant,method,criterion,seed")
+    table = (smoke / "TABLE.md").read_text()
+    assert "reward-free selection" in table and "target-return selection" in table and "| pointmass-linear |" in table
+    # the target-return runs read target rewards, the reward-free ones never
+    uses = {r["run"]["criterion"]: r["selection"].get("uses_target_reward") for r in results["runs"] if r["run"]["method"] == "ecc"}
+    assert uses == {"unpaired": False, "target-return": True}
+
+
+def test_rerunning_recomputes_nothing_and_an_interrupted_bench_resumes(smoke):
+    before = (smoke / "TABLE.md").read_text()
+    again = run_bench(load_bench(SMOKE), out=smoke, progress=False)
+    assert again.computed == 0 and (smoke / "TABLE.md").read_text() == before
+    lost = next((smoke / "runs").glob("*/run.json"))  # as if the bench had stopped before this run
+    kept = {p: p.stat().st_mtime_ns for p in (smoke / "runs").glob("*/run.json") if p != lost}
+    lost.unlink()
+    resumed = run_bench(load_bench(SMOKE), out=smoke, progress=False)
+    assert resumed.computed == 1 and lost.exists()
+    assert all(p.stat().st_mtime_ns == t for p, t in kept.items())  # nothing already saved was touched
+    assert (smoke / "TABLE.md").read_text() == before  # the same run computes the same result
+
+
+def test_a_bench_that_changes_a_setting_is_a_new_run():
+    spec = load_bench(SMOKE)
+    base = {r.key() for r in spec.runs()}
+    changed = BenchSpec(**{**spec.__dict__, "set": [*spec.set, "train.phase2_steps=101"]})
+    assert not base & {r.key() for r in changed.runs()}
+
+
+def test_bad_bench_files_fail_before_any_work(tmp_path):
+    def bench(text: str) -> Path:
+        path = tmp_path / "b.yaml"
+        path.write_text(text)
+        return path
+
+    good = "pairs: [pointmass-linear]\nmethods: [ecc]\nseeds: [0]\n"
+    with pytest.raises(ValueError, match="unknown method.*'eccc'"):
+        load_bench(bench(good.replace("[ecc]", "[eccc]")))
+    with pytest.raises(ValueError, match="unknown pair"):
+        load_bench(bench(good.replace("pointmass-linear", "cheetah")))
+    with pytest.raises(ValueError, match="unknown keys.*'seed'"):
+        load_bench(bench(good.replace("seeds", "seed")))
+    with pytest.raises(ValueError, match="train.batch_size"):
+        load_bench(bench(good + "set: [train.batch_size=0]\n"))
+    with pytest.raises(ValueError, match="unknown criterion"):
+        load_bench(bench(good + "criteria: [best]\n"))
+    with pytest.raises(ValueError, match="sweep takes one config key"):
+        load_bench(bench(good + "sweep: {data.episodes: [10, 20], seed: [1]}\n"))
+    assert [r.seed for r in load_bench(bench(good.replace("[0]", "0-2"))).runs()] == [0, 1, 2]
+
+
+def test_a_sweep_makes_one_run_per_value(tmp_path):
+    path = tmp_path / "t3.yaml"
+    path.write_text("pairs: [pointmass-linear]\nmethods: [ecc]\nseeds: [0, 1]\nsweep: {data.episodes: [10, 20]}\n")
+    runs = load_bench(path).runs()
+    assert [(r.variant, r.seed) for r in runs] == [("data.episodes=10", 0), ("data.episodes=10", 1),
+                                                    ("data.episodes=20", 0), ("data.episodes=20", 1)]
+    assert [r.config().data.episodes for r in runs] == [10, 10, 20, 20]
+
+
+def test_iqm_and_its_interval():
+    assert iqm([1.0, 2.0, 3.0, 4.0]) == pytest.approx(2.5)  # the middle two
+    assert iqm([0.0, 1.0, 2.0, 3.0, 100.0]) == pytest.approx(2.0)  # one trimmed from each end of five
+    lo, hi = iqm_interval([0.0, 1.0, 2.0, 3.0, 100.0])
+    assert 0.0 <= lo <= 2.0 <= hi <= 100.0
+    assert np.isnan(iqm_interval([1.0])[0])
+    scipy_stats = pytest.importorskip("scipy.stats")
+    x = np.random.default_rng(0).normal(size=10)
+    assert iqm(x) == pytest.approx(scipy_stats.trim_mean(x, 0.25))  # rliable's IQM
+
+
+def test_on_a_local_ray_cluster_the_smoke_bench_writes_the_same_table(smoke, tmp_path):
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        result = run_bench(load_bench(SMOKE), out=tmp_path / "smoke", ray_address="auto", progress=False)
+    finally:
+        ray.shutdown()
+    assert result.computed == 12
+    assert (tmp_path / "smoke" / "TABLE.md").read_text() == (smoke / "TABLE.md").read_text()
