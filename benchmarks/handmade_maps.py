@@ -28,15 +28,10 @@ from morphtransfer.zoo import load_policy
 
 OUT = Path(__file__).resolve().parent.parent / "results" / "handmade-maps.json"
 
-#: target observation indices that G0 keeps, in source order (layouts: 2 coordinates,
-#: qpos[1:] or qpos[2:], qvel; joints in MJCF body order, the added limb's last).
-STATE_INDEX = {
-    # 3-leg cheetah: qpos rootz rooty bthigh bshin bfoot fthigh fshin ffoot bthigh2 bshin2 bfoot2 (2-12),
-    # qvel rootx rootz rooty + the same nine joints (13-24): drop the second back leg.
-    "halfcheetah-3leg": [0, 1, *range(2, 10), *range(13, 22)],
-    # 4-link swimmer: qpos rot m1 m2 m3 (2-5), qvel vx vy vrot v1 v2 v3 (6-11): drop the last joint.
-    "swimmer-4link": [0, 1, 2, 3, 4, *range(6, 11)],
-}
+#: target observation indices that G0 keeps, in source order: each pair's ``handmade_state_index``
+#: (morphtransfer_envs/__init__.py says which entries they are).
+STATE_INDEX = {name: list(pair.handmade_state_index) for name in morphtransfer_envs.list_pairs()
+               if (pair := morphtransfer_envs.get_pair(name)).handmade_state_index is not None}
 
 
 def index_maps(state_index: list[int], action_index: list[int]):

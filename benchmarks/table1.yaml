@@ -5,7 +5,7 @@
 #   morphtransfer bench benchmarks/table1.yaml --workers 2
 name: table1
 pairs: [halfcheetah-3leg, swimmer-4link, ant-5leg]
-methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]
+methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random, handmade]
 seeds: 0-4
 criteria: [unpaired, target-return]
 method_set:

@@ -67,6 +67,11 @@ PAPER_TABLE1: dict[str, dict[str, tuple[float, float | None]]] = {
 #: Run-identity version: bump when what a run computes changes, so cached runs are not reused.
 RUN_FORMAT = 1
 
+#: A reference row that is not a method of the loop: the pair's hand-made maps (``Pair.handmade_state_index``
+#: and the config's ``action_prior``), evaluated through the same wrapper. Nothing is learned, so it runs once
+#: per pair, with no seed or criterion of its own, and shows in every criterion's table.
+HANDMADE = "handmade"
+
 
 # ---------------------------------------------------------------------------- the bench file
 @dataclass(frozen=True)
@@ -87,8 +92,9 @@ class Run:
         import morphtransfer_envs
 
         pair = morphtransfer_envs.get_pair(self.pair)
-        overrides = [*self.overrides, f"method={self.method}", f"seed={self.seed}", f"selection.criterion={self.criterion}",
-                     f"train.threads={self.threads}"]
+        overrides = [*self.overrides, f"seed={self.seed}", f"train.threads={self.threads}"]
+        if self.method != HANDMADE:
+            overrides += [f"method={self.method}", f"selection.criterion={self.criterion}"]
         if not pair.config:
             overrides.insert(0, f"pair={pair.name}")
         return load_transfer_config(pair.config or None, overlays=list(self.presets), overrides=overrides)
@@ -99,7 +105,11 @@ class Run:
 
         pair = morphtransfer_envs.get_pair(self.pair)
         ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": to_dict(self.config()),
-                 "criterion": self.criterion}
+                 "criterion": self.criterion}  # the config holds the method
+        if self.method == HANDMADE:  # only the maps and the evaluation decide it
+            config = self.config()
+            ident = {"format": RUN_FORMAT, "pair": ident["pair"], "method": HANDMADE, "state_index": list(pair.handmade_state_index or ()),
+                     "action_prior": to_dict(config.action_prior), "eval": to_dict(config.eval)}
         return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     @property
@@ -141,7 +151,7 @@ class BenchSpec:
         from morphtransfer.methods import METHODS
 
         known_pairs = set(morphtransfer_envs.list_pairs())
-        for kind, given, known in (("pair", self.pairs, known_pairs), ("method", self.methods, set(METHODS)),
+        for kind, given, known in (("pair", self.pairs, known_pairs), ("method", self.methods, {*METHODS, HANDMADE}),
                                    ("criterion", self.criteria, set(SELECTION_CRITERIA) - {"last"})):
             if not given:
                 raise ValueError(f"bench {self.name!r}: no {kind} given")
@@ -170,11 +180,17 @@ class BenchSpec:
             for value in values:
                 variant = f"{key}={value}" if key else ""
                 for method in self.methods:
+                    overrides = (*self.set, *self.method_set.get(method, []), *([variant] if variant else []))
+                    if method == HANDMADE:
+                        import morphtransfer_envs
+
+                        if morphtransfer_envs.get_pair(pair).handmade_state_index is not None:
+                            out.append(Run(pair, method, self.seeds[0], "none", overrides, tuple(self.presets), variant,
+                                           self.cpus_per_run))
+                        continue
                     for criterion in self.criteria:
                         for seed in self.seeds:
-                            overrides = [*self.set, *self.method_set.get(method, []), *([variant] if variant else [])]
-                            out.append(Run(pair, method, seed, criterion, tuple(overrides), tuple(self.presets), variant,
-                                           self.cpus_per_run))
+                            out.append(Run(pair, method, seed, criterion, overrides, tuple(self.presets), variant, self.cpus_per_run))
         return out
 
 
@@ -220,6 +236,37 @@ def baselines(pair_name: str, config: TransferConfig) -> dict[str, Any]:
     return {"oracle": oracle["returns"], "random": random["returns"]}
 
 
+def handmade_maps(pair_name: str, config: TransferConfig):
+    """The pair's hand-made maps: G0(y) = y[handmade_state_index], H0 copies motors as ``config.action_prior`` says.
+
+    A reference that needs a person who knows both robots, not a method.
+    """
+    import gymnasium as gym
+
+    import morphtransfer_envs
+    from morphtransfer.maps import FunctionMaps
+
+    pair = morphtransfer_envs.get_pair(pair_name)
+    if pair.handmade_state_index is None:
+        raise ValueError(f"pair {pair.name!r} defines no hand-made maps (Pair.handmade_state_index)")
+    prior = config.action_prior
+    if not prior.given:
+        raise ValueError(f"pair {pair.name!r}: the hand-made maps copy motors as action_prior says, and its config has none")
+    source, target = gym.make(pair.source_id), gym.make(pair.target_id)
+    state, motors = np.asarray(pair.handmade_state_index), np.asarray(prior.source_to_target)
+    signs = np.asarray(prior.signs("source_to_target"), dtype=np.float32)
+    low, high = source.action_space.low[motors], source.action_space.high[motors]
+    t_low, t_high = target.action_space.low, target.action_space.high
+
+    def copy_motors(x: np.ndarray, a: np.ndarray) -> np.ndarray:
+        unit = (a[..., motors] - low) / (high - low)  # each copied command, rescaled between the boxes, flipped where mirrored
+        unit = np.where(signs < 0, 1.0 - unit, unit)
+        return (t_low + unit * (t_high - t_low)).astype(np.float32)
+
+    return FunctionMaps((source.observation_space, source.action_space), (target.observation_space, target.action_space),
+                        lambda y: y[..., state], copy_motors)
+
+
 def run_one(run: Run) -> dict[str, Any]:
     """Fit and evaluate one run (a worker's job): the transferred policy's returns and alignment error."""
     import torch
@@ -235,7 +282,11 @@ def run_one(run: Run) -> dict[str, Any]:
     pair, config = morphtransfer_envs.get_pair(run.pair), run.config()
     policy = zoo.load_policy(pair.source_id)
     start = time.time()
-    maps, report = fit(pair.source_id, pair.target_id, config=config, policy=policy, progress=False)
+    if run.method == HANDMADE:
+        maps, selection, action_prior = handmade_maps(run.pair, config), {}, {"found_by": "the pair config's action_prior"}
+    else:
+        maps, report = fit(pair.source_id, pair.target_id, config=config, policy=policy, progress=False)
+        selection, action_prior = report.selection, report.action_prior
     fit_seconds = time.time() - start
     target = as_domain(pair.target_id, "target")
     e = config.eval
@@ -244,7 +295,7 @@ def run_one(run: Run) -> dict[str, Any]:
                                num_envs=e.num_envs, make_env=target.env_factory())
     return {"run": dataclasses.asdict(run), "key": run.key(), "returns": result["returns"],
             "alignment_l2_per_step": result.get("alignment_l2_per_step"), "alignment_l2_mean": result.get("alignment_l2_mean"),
-            "selection": report.selection, "action_prior": report.action_prior, "fit_seconds": round(fit_seconds, 1),
+            "selection": selection, "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1),
             "seconds": round(time.time() - start, 1), "machine": machine()}
 
 
@@ -424,7 +475,7 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
                   "|---|---|---|" + "---|" * len(spec.methods)]
         rows: dict[tuple[str, str], dict[str, dict[str, Any]]] = {}
         for c in cells:
-            if c["criterion"] == criterion:
+            if c["criterion"] in (criterion, "none"):  # "none": the hand-made reference, in every table
                 rows.setdefault((c["pair"], c["variant"]), {})[c["method"]] = c
         for (pair, variant), by_method in rows.items():
             any_cell = next(iter(by_method.values()))

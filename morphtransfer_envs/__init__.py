@@ -49,10 +49,16 @@ SYNTHETIC_ENVS: dict[str, dict] = {
 SYNTHETIC_EPISODE_STEPS = 50
 
 BUILTIN_PAIRS = [
+    # handmade_state_index: layouts are 2 coordinates, qpos[1:] or qpos[2:], qvel; joints in MJCF body order,
+    # the added limb's last. The 3-leg cheetah: qpos rootz rooty bthigh bshin bfoot fthigh fshin ffoot bthigh2
+    # bshin2 bfoot2 (2-12), qvel rootx rootz rooty + the same nine joints (13-24): the second back leg dropped.
     Pair("halfcheetah-3leg", f"{NAMESPACE}/HalfCheetah-v0", f"{NAMESPACE}/HalfCheetah3Leg-v0",
-         config="halfcheetah-3leg", description="HalfCheetah -> HalfCheetah with a second back leg"),
+         config="halfcheetah-3leg", description="HalfCheetah -> HalfCheetah with a second back leg",
+         handmade_state_index=(0, 1, *range(2, 10), *range(13, 22))),
+    # The 4-link swimmer: qpos rot m1 m2 m3 (2-5), qvel vx vy vrot v1 v2 v3 (6-11): the last joint dropped.
     Pair("swimmer-4link", f"{NAMESPACE}/Swimmer-v0", f"{NAMESPACE}/Swimmer4Link-v0",
-         config="swimmer-4link", description="3-link Swimmer -> 4-link Swimmer"),
+         config="swimmer-4link", description="3-link Swimmer -> 4-link Swimmer",
+         handmade_state_index=(0, 1, 2, 3, 4, *range(6, 11))),
     Pair("ant-5leg", f"{NAMESPACE}/Ant-v0", f"{NAMESPACE}/Ant5Leg-v0",
          config="ant-5leg", description="4-legged Ant -> 5-legged Ant"),
     Pair("pointmass-linear", f"{NAMESPACE}/PointMass-v0", f"{NAMESPACE}/PointMassLinear-v0",

@@ -35,6 +35,9 @@ class Pair:
         target_coords: the same in a target observation.
         config: name of the method config for this pair (``morphtransfer/configs``).
         description: one line for listings.
+        handmade_state_index: the target observation entries the source robot also has, in
+            source order, for the hand-made reference maps (G0(y) = y[index], H0 copies motors
+            as ``action_prior`` says); ``None`` where the pair defines none.
     """
 
     name: str
@@ -44,6 +47,7 @@ class Pair:
     target_coords: slice = field(default_factory=lambda: slice(0, 2))
     config: str = ""
     description: str = ""
+    handmade_state_index: tuple[int, ...] | None = None
 
 
 PairSource = Union[Pair, Iterable[Pair], Callable[[], Union[Pair, Iterable[Pair]]]]

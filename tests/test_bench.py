@@ -108,3 +108,35 @@ def test_on_a_local_ray_cluster_the_smoke_bench_writes_the_same_table(smoke, tmp
         ray.shutdown()
     assert result.computed == 12
     assert (tmp_path / "smoke" / "TABLE.md").read_text() == (smoke / "TABLE.md").read_text()
+
+
+def test_the_handmade_reference_row_is_the_pairs_index_maps_run_once(tmp_path):
+    import sys
+
+    from morphtransfer import load_transfer_config
+    from morphtransfer.bench import handmade_maps
+
+    sys.path.insert(0, str(SMOKE.parent))
+    from handmade_maps import index_maps  # the script that wrote results/handmade-maps.json
+
+    rng = np.random.default_rng(0)
+    for pair in ("halfcheetah-3leg", "swimmer-4link"):
+        config = load_transfer_config(pair)
+        maps = handmade_maps(pair, config)
+        import morphtransfer_envs
+
+        g0, h0 = index_maps(list(morphtransfer_envs.get_pair(pair).handmade_state_index), config.action_prior.source_to_target)
+        y = rng.normal(size=(5, maps.target_observation_space.shape[0])).astype(np.float32)
+        a = rng.uniform(-1, 1, size=(5, maps.action_space.shape[0])).astype(np.float32)
+        assert np.array_equal(maps.translate_observation(y), g0(y))
+        assert np.allclose(maps.translate_action(g0(y), a), h0(None, a))  # both boxes are [-1, 1]
+    with pytest.raises(ValueError, match="defines no hand-made maps"):
+        handmade_maps("ant-5leg", load_transfer_config("ant-5leg"))
+
+    path = tmp_path / "hand.yaml"
+    path.write_text("pairs: [swimmer-4link, pointmass-linear]\nmethods: [handmade]\nseeds: 0-2\ncriteria: [unpaired, target-return]\n"
+                    "set: [eval.episodes=1, eval.num_envs=1]\n")
+    result = run_bench(load_bench(path), out=tmp_path / "out", progress=False)
+    assert [(r["run"]["pair"], r["run"]["criterion"]) for r in result.runs] == [("swimmer-4link", "none")]  # once; none for the point mass
+    table = (tmp_path / "out" / "TABLE.md").read_text()
+    assert table.count("| swimmer-4link |") == 2  # in both criteria's tables
