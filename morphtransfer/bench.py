@@ -350,34 +350,70 @@ def _write_atomic(path: Path, data: dict[str, Any]) -> None:
     tmp.replace(path)  # a run interrupted while writing leaves no half file behind
 
 
-def _executor(workers: int, ray_address: str | None, cpus: int) -> Callable[[Iterable[Run]], Iterable[dict[str, Any]]]:
-    """A function that runs the runs and yields their records as they finish."""
+Outcome = tuple[Run, "dict[str, Any] | Exception"]
+
+
+def _executor(workers: int, ray_address: str | None, cpus: int) -> Callable[[Sequence[Run]], Iterable[Outcome]]:
+    """A function that makes the runs and yields each with its record (or the exception it raised) as it finishes."""
     if ray_address:
         try:
             import ray
         except ImportError as exc:
             raise ImportError("--ray needs Ray: pip install -e '.[ray]'") from exc
 
-        def on_ray(runs: Iterable[Run]) -> Iterable[dict[str, Any]]:
+        def on_ray(runs: Sequence[Run]) -> Iterable[Outcome]:
             if not ray.is_initialized():
                 ray.init(address=ray_address)
             task = ray.remote(num_cpus=cpus)(run_one)
-            pending = [task.remote(r) for r in runs]
+            of = {task.remote(r): r for r in runs}
+            pending = list(of)
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
-                yield ray.get(done[0])
+                try:
+                    yield of[done[0]], ray.get(done[0])
+                except Exception as exc:  # noqa: BLE001 - reported with its run at the end
+                    yield of[done[0]], exc
 
         return on_ray
-    if workers <= 1:
-        return lambda runs: (run_one(r) for r in runs)
 
-    def on_processes(runs: Iterable[Run]) -> Iterable[dict[str, Any]]:
+    def in_process(runs: Sequence[Run]) -> Iterable[Outcome]:
+        for r in runs:
+            try:
+                yield r, run_one(r)
+            except Exception as exc:  # noqa: BLE001 - reported with its run at the end
+                yield r, exc
+
+    if workers <= 1:
+        return in_process
+
+    def on_processes(runs: Sequence[Run]) -> Iterable[Outcome]:
         # spawn: torch and MuJoCo in a forked child of a process that used them are not safe
         with futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            for job in futures.as_completed([pool.submit(run_one, r) for r in runs]):
-                yield job.result()
+            of = {pool.submit(run_one, r): r for r in runs}
+            for job in futures.as_completed(of):
+                exc = job.exception()
+                yield of[job], exc if exc is not None else job.result()
 
     return on_processes
+
+
+class BenchRunsFailed(RuntimeError):
+    """Some runs raised; the others were saved and the tables written from them. ``failed``: (cell, seed, error)."""
+
+    def __init__(self, failed: list[tuple[str, int, str]]):
+        self.failed = failed
+        lines = "\n".join(f"  {cell}, seed {seed}: {error}" for cell, seed, error in failed)
+        super().__init__(f"{len(failed)} run(s) failed; the finished ones are saved and rerunning the bench retries only these:\n{lines}")
+
+
+def _read_run(path: Path) -> dict[str, Any] | None:
+    """A finished run's record; ``None`` (and the file kept aside as ``run.json.corrupt``) if it cannot be read."""
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        path.replace(path.with_suffix(".json.corrupt"))
+        print(f"warning: {path} could not be read ({exc}); kept as {path.name}.corrupt and the run is made again")
+        return None
 
 
 def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, ray_address: str | None = None,
@@ -391,10 +427,11 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
     todo = []
     for run in runs:
         path = out / "runs" / run.key() / "run.json"
-        if path.exists():
-            records[run.key()] = json.loads(path.read_text())
-        else:
+        record = _read_run(path) if path.exists() else None
+        if record is None:
             todo.append(run)
+        else:
+            records[run.key()] = record
     # the oracle and random rows: once per pair and evaluation setting
     references: dict[str, dict[str, Any]] = {}
     reference_of: dict[str, str] = {}
@@ -408,16 +445,21 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
             references[ref] = json.loads(path.read_text())
         reference_of[run.key()] = ref
     bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc=f"bench {spec.name}", disable=not progress, dynamic_ncols=True)
-    for record in _executor(workers, ray_address, spec.cpus_per_run)(todo):
-        _write_atomic(out / "runs" / record["key"] / "run.json", record)
-        records[record["key"]] = record
+    failed: list[tuple[str, int, str]] = []
+    for run, outcome in _executor(workers, ray_address, spec.cpus_per_run)(todo):
         bar.update(1)
-        bar.set_postfix_str(f"{Run(**record['run']).cell}: {np.mean(record['returns']):.1f}")
+        if isinstance(outcome, Exception):
+            failed.append((run.cell, run.seed, f"{type(outcome).__name__}: {outcome}"))
+            bar.set_postfix_str(f"{run.cell}, seed {run.seed}: failed")
+            continue
+        _write_atomic(out / "runs" / outcome["key"] / "run.json", outcome)
+        records[outcome["key"]] = outcome
+        bar.set_postfix_str(f"{run.cell}: {np.mean(outcome['returns']):.1f}")
     bar.close()
-    ordered = [records[r.key()] for r in runs]
-    for record, run in zip(ordered, runs):
-        record["reference"] = references[reference_of[run.key()]]
+    ordered = [dict(records[r.key()], reference=references[reference_of[r.key()]]) for r in runs if r.key() in records]
     write_tables(spec, out, ordered)
+    if failed:
+        raise BenchRunsFailed(failed)
     return BenchResult(out, ordered, len(todo))
 
 

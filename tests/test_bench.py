@@ -140,3 +140,29 @@ def test_the_handmade_reference_row_is_the_pairs_index_maps_run_once(tmp_path):
     assert [(r["run"]["pair"], r["run"]["criterion"]) for r in result.runs] == [("swimmer-4link", "none")]  # once; none for the point mass
     table = (tmp_path / "out" / "TABLE.md").read_text()
     assert table.count("| swimmer-4link |") == 2  # in both criteria's tables
+
+
+def test_a_failing_run_is_reported_and_the_others_kept(tmp_path, monkeypatch):
+    import morphtransfer.bench as bench
+
+    path = tmp_path / "b.yaml"
+    path.write_text(SMOKE.read_text().replace("methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]", "methods: [ecc, random]")
+                    .replace("criteria: [unpaired, target-return]", "criteria: [unpaired]"))
+    real = bench.run_one
+
+    def diverges_for_ecc(run):
+        if run.method == "ecc":
+            raise RuntimeError("non-finite loss")
+        return real(run)
+
+    monkeypatch.setattr(bench, "run_one", diverges_for_ecc)
+    with pytest.raises(bench.BenchRunsFailed, match="pointmass-linear / ecc / unpaired, seed 0: RuntimeError: non-finite loss"):
+        run_bench(load_bench(path), out=tmp_path / "out", progress=False)
+    assert len(list((tmp_path / "out" / "runs").glob("*/run.json"))) == 1  # random's run was saved
+    monkeypatch.setattr(bench, "run_one", real)
+    assert run_bench(load_bench(path), out=tmp_path / "out", progress=False).computed == 1  # only the failed one
+
+    saved = next((tmp_path / "out" / "runs").glob("*/run.json"))
+    saved.write_text("{not json")
+    assert run_bench(load_bench(path), out=tmp_path / "out", progress=False).computed == 1
+    assert saved.with_suffix(".json.corrupt").exists() and json.loads(saved.read_text())["returns"]
