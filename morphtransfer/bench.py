@@ -6,7 +6,7 @@ pairs, the methods, the seeds and the selection criteria, and what to set on eve
 
     name: table1
     pairs: [halfcheetah-3leg, swimmer-4link, ant-5leg]
-    methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]
+    methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random, handmade]
     seeds: 0-4
     criteria: [unpaired, target-return]   # reward-free, and the paper's oracle
     presets: []
@@ -18,9 +18,11 @@ Each run is one fit and one evaluation (the transferred policy, plus the source 
 in its own robot and random actions in the target, computed once per pair). A run is
 identified by the hash of everything that decides its result (pair, method, the full
 resolved config, criterion): a finished run's ``run.json`` is read back, never
-recomputed, so an interrupted bench resumes where it stopped. Runs go to local worker
-processes (``workers``) or, with ``ray_address``, to a Ray cluster (optional extra
-``[ray]``), one task per run with its CPU request.
+recomputed, so an interrupted bench resumes where it stopped; a run that raises is
+reported with its cell after the others have finished and been saved. Runs go to local
+worker processes (``workers``) or, with ``ray_address``, to a Ray cluster (optional
+extra ``[ray]``), one task per run with its CPU request. ``handmade`` is a reference
+row, not a method: the pair's hand-made maps (:func:`handmade_maps`), run once per pair.
 
 The bench writes ``results.json`` (runs and cells), ``results.csv`` (one row per run)
 and ``TABLE.md`` (Table I's layout, one table per criterion): per cell the mean +- std
