@@ -175,26 +175,25 @@ class BenchSpec:
             run.config()
 
     def runs(self) -> list[Run]:
-        """Every run, pair by pair, sweep value, method, criterion, then seed."""
+        """Every run: pair by pair and sweep value, then seed by seed (so that a bench cut short has every method
+        on its first seeds), method and criterion."""
+        import morphtransfer_envs
+
         key, values = next(iter(self.sweep.items()), (None, [None]))
         out = []
         for pair in self.pairs:
             for value in values:
                 variant = f"{key}={value}" if key else ""
-                for method in self.methods:
-                    overrides = (*self.set, *self.method_set.get(method, []), *([variant] if variant else []))
-                    if method == HANDMADE:
-                        import morphtransfer_envs
-
-                        if morphtransfer_envs.get_pair(pair).handmade_state_index is not None:
-                            out.append(Run(pair, method, self.seeds[0], "none", overrides, tuple(self.presets), variant,
-                                           self.cpus_per_run))
-                        continue
-                    for criterion in self.criteria:
-                        for seed in self.seeds:
+                for seed in self.seeds:
+                    for method in self.methods:
+                        overrides = (*self.set, *self.method_set.get(method, []), *([variant] if variant else []))
+                        if method == HANDMADE:  # nothing learned: once, with the first seed
+                            if seed == self.seeds[0] and morphtransfer_envs.get_pair(pair).handmade_state_index is not None:
+                                out.append(Run(pair, method, seed, "none", overrides, tuple(self.presets), variant, self.cpus_per_run))
+                            continue
+                        for criterion in self.criteria:
                             out.append(Run(pair, method, seed, criterion, overrides, tuple(self.presets), variant, self.cpus_per_run))
         return out
-
 
 def load_bench(path: str | Path) -> BenchSpec:
     """Read and validate a bench file; unknown keys, pairs, methods and bad config values fail here."""
@@ -330,7 +329,7 @@ def cell_summary(seed_means: Sequence[float], oracle: float, random: float) -> d
     x = np.asarray(seed_means, dtype=float)
     lo, hi = iqm_interval(x)
     gap = oracle - random
-    return {"seeds": len(x), "mean": float(x.mean()), "std": float(x.std()), "iqm": iqm(x), "iqm_ci95": [lo, hi],
+    return {"n_seeds": len(x), "mean": float(x.mean()), "std": float(x.std()), "iqm": iqm(x), "iqm_ci95": [lo, hi],
             "share_of_oracle": float(x.mean() / oracle) if oracle else math.nan,
             "share_of_random_to_oracle_gap": float((x.mean() - random) / gap) if gap else math.nan}
 
@@ -419,8 +418,12 @@ def _read_run(path: Path) -> dict[str, Any] | None:
 
 
 def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, ray_address: str | None = None,
-              progress: bool = True) -> BenchResult:
-    """Make every run of ``spec`` not already in ``out`` and write results.json, results.csv and TABLE.md."""
+              progress: bool = True, make_missing: bool = True) -> BenchResult:
+    """Make every run of ``spec`` not already in ``out`` and write results.json, results.csv and TABLE.md.
+
+    ``make_missing=False`` writes the tables from the runs already there (a bench still
+    under way, or cut short), the missing ones left out of their cells.
+    """
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out or f"runs/bench/{spec.name}")
@@ -446,6 +449,8 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
                 _write_atomic(path, {"pair": run.pair, "eval": to_dict(config.eval), **baselines(run.pair, config)})
             references[ref] = json.loads(path.read_text())
         reference_of[run.key()] = ref
+    if not make_missing:
+        todo = []
     bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc=f"bench {spec.name}", disable=not progress, dynamic_ncols=True)
     failed: list[tuple[str, int, str]] = []
     for run, outcome in _executor(workers, ray_address, spec.cpus_per_run)(todo):
@@ -534,6 +539,8 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
                 text += f"<br>gap {c['share_of_random_to_oracle_gap']:.0%}"
                 if c["oracle"] > 0:
                     text += f", oracle {c['share_of_oracle']:.0%}"
+                if method != HANDMADE and len(c["per_seed"]) < len(spec.seeds):
+                    text += f"<br>{len(c['per_seed'])} of {len(spec.seeds)} seeds"
                 if c["ours_over_paper"] is not None:
                     text += f"<br>paper {c['paper']:g}: ×{c['ours_over_paper']:.2f}"
                 row.append(text)

@@ -337,9 +337,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from morphtransfer.bench import load_bench, run_bench
 
     spec = load_bench(args.file)
-    result = run_bench(spec, out=args.out, workers=args.workers, ray_address=args.ray)
-    print(f"bench {spec.name}: {len(result.runs)} runs ({result.computed} computed, {len(result.runs) - result.computed} read back); "
-          f"wrote {result.out / 'TABLE.md'}, results.json, results.csv")
+    result = run_bench(spec, out=args.out, workers=args.workers, ray_address=args.ray, make_missing=not args.tables_only)
+    missing = len(spec.runs()) - len(result.runs)
+    print(f"bench {spec.name}: {len(result.runs)} runs ({result.computed} computed, {len(result.runs) - result.computed} read back"
+          + (f", {missing} missing" if missing else "") + f"); wrote {result.out / 'TABLE.md'}, results.json, results.csv")
     return 0
 
 
@@ -425,6 +426,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="output folder (default: runs/bench/<name>); finished runs there are read back, not rerun")
     p.add_argument("--workers", type=int, default=1, help="local worker processes, one run each (default 1)")
     p.add_argument("--ray", metavar="ADDRESS", help="send each run to this Ray cluster as a task (optional extra [ray])")
+    p.add_argument("--tables-only", action="store_true", help="write the tables from the runs already made; make none")
     p.set_defaults(func=cmd_bench)
     return parser
 

@@ -44,6 +44,8 @@ def test_rerunning_recomputes_nothing_and_an_interrupted_bench_resumes(smoke):
     lost = next((smoke / "runs").glob("*/run.json"))  # as if the bench had stopped before this run
     kept = {p: p.stat().st_mtime_ns for p in (smoke / "runs").glob("*/run.json") if p != lost}
     lost.unlink()
+    partial = run_bench(load_bench(SMOKE), out=smoke, progress=False, make_missing=False)  # tables of what is there
+    assert partial.computed == 0 and len(partial.runs) == 11 and not lost.exists()
     resumed = run_bench(load_bench(SMOKE), out=smoke, progress=False)
     assert resumed.computed == 1 and lost.exists()
     assert all(p.stat().st_mtime_ns == t for p, t in kept.items())  # nothing already saved was touched
