@@ -30,7 +30,8 @@ on halfcheetah-3leg. On swimmer-4link the new last joint copies its neighbour, m
 (the hand-written table: motor 1; over 5 seeds the hand-written table transfers better,
 results/README.md). On ant-5leg the turned back leg copies the stock leg 2, the nearer,
 and the fifth leg the stock leg 3 with its ankle mirrored (the hand-written table: legs
-3 and 5 copy leg 3, unmirrored, though leg 5's ankle turns the other way).
+3 and 5 copy leg 3, unmirrored, though leg 5's ankle turns the other way); over 5 seeds
+the two transfer alike (738.9 +- 73.6 derived, 722.3 +- 32.9 hand-written).
 
 Robots without models (any Gymnasium env) get theirs by discovery
 (:func:`discover_action_prior`): every signed pairing is fitted as a member of one
