@@ -3,6 +3,12 @@
 Every method runs through the one loop in :mod:`morphtransfer.training`; adding a
 method is one entry in :data:`METHODS` (and, if it needs one, a loss term in
 :data:`LOSS_TERMS`).
+
+The baselines: ``cyclegan`` (the ECC paper's one sentence; no public code exists) and
+``dcc``, as the official DCC code (sjtuzq/Cycle_Dynamics, ``cross_morphology/cycle_transfer/``)
+trains it. The ECC paper writes DCC's equations mirrored (F: X -> Y and a forward model
+of the target) but says it followed the official code; so do we: one state map G: Y -> X
+and a forward model of the source, T_X.
 """
 
 from __future__ import annotations
