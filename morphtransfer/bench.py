@@ -223,18 +223,14 @@ def machine() -> dict[str, Any]:
 
 
 def baselines(pair_name: str, config: TransferConfig) -> dict[str, Any]:
-    """The source policy in its own robot (the oracle) and random actions in the target."""
+    """The returns of the source policy in its own robot (the oracle) and of random actions in the target."""
     import morphtransfer_envs
     from morphtransfer import zoo
-    from morphtransfer.domains import as_domain
-    from morphtransfer.evaluation import evaluate_in_env
+    from morphtransfer.evaluation import reference_returns
 
-    pair, e = morphtransfer_envs.get_pair(pair_name), config.eval
-    source, target = as_domain(pair.source_id, "source"), as_domain(pair.target_id, "target")
-    policy = zoo.load_policy(pair.source_id)
-    oracle = evaluate_in_env(source.make_env("source"), policy, e.episodes, e.seed, num_envs=e.num_envs, make_env=source.env_factory())
-    random = evaluate_in_env(target.make_env("target"), None, e.episodes, e.seed, num_envs=e.num_envs, make_env=target.env_factory())
-    return {"oracle": oracle["returns"], "random": random["returns"]}
+    pair = morphtransfer_envs.get_pair(pair_name)
+    rows = reference_returns(pair.source_id, pair.target_id, zoo.load_policy(pair.source_id), config.eval)
+    return {"oracle": rows["oracle_in_source"]["returns"], "random": rows["random_policy_in_target"]["returns"]}
 
 
 def handmade_maps(pair_name: str, config: TransferConfig):

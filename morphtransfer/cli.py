@@ -234,15 +234,9 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
 
 def _baselines(pair: morphtransfer_envs.Pair, policy, config: TransferConfig) -> dict[str, Any]:
     """The source policy in its own robot (the oracle) and random actions in the target."""
-    from morphtransfer.domains import as_domain
-    from morphtransfer.evaluation import evaluate_in_env
+    from morphtransfer.evaluation import reference_returns
 
-    e = config.eval
-    source, target = as_domain(pair.source_id, "source"), as_domain(pair.target_id, "target")
-    return {"oracle_in_source": evaluate_in_env(source.make_env("source"), policy, e.episodes, e.seed,
-                                                num_envs=e.num_envs, make_env=source.env_factory()),
-            "random_policy_in_target": evaluate_in_env(target.make_env("target"), None, e.episodes, e.seed,
-                                                       num_envs=e.num_envs, make_env=target.env_factory())}
+    return reference_returns(pair.source_id, pair.target_id, policy, config.eval)
 
 
 def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferConfig, out_dir: Path,

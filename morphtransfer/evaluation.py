@@ -197,6 +197,22 @@ def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, see
     return result
 
 
+def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any) -> dict[str, dict[str, Any]]:
+    """The reference rows of a transfer: the source policy in its own robot (the oracle) and random actions in the target.
+
+    ``source``/``target``: env IDs, instances or factories (:func:`morphtransfer.domains.as_domain`);
+    ``eval_config``: an :class:`~morphtransfer.config.EvalConfig` (episodes, seed, envs side by side).
+    """
+    from morphtransfer.domains import as_domain
+
+    e = eval_config
+    out = {}
+    for key, spec, role, who in (("oracle_in_source", source, "source", policy), ("random_policy_in_target", target, "target", None)):
+        domain = as_domain(spec, role)
+        out[key] = evaluate_in_env(domain.make_env(role), who, e.episodes, e.seed, num_envs=e.num_envs, make_env=domain.env_factory())
+    return out
+
+
 def _at_bounds(u: np.ndarray, space: gym.spaces.Box) -> float:
     margin = 0.01 * (space.high - space.low)
     return float(np.mean((u <= space.low + margin) | (u >= space.high - margin)))
