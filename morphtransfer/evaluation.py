@@ -197,6 +197,49 @@ def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, see
     return result
 
 
+def visited_states(env: gym.Env, policy: Policy, episodes: int = 2, seed: int = 0, deterministic: bool = True,
+                   num_envs: int = 1, make_env: Callable[[], gym.Env] | None = None) -> np.ndarray:
+    """Every observation ``policy`` sees in ``episodes`` episodes of ``env``, stacked ``[steps, dim]``.
+
+    Through a :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` these are the
+    translated states G(y_t) of the transferred policy's rollouts.
+    """
+    seen: list[np.ndarray] = []
+
+    def act(obs: np.ndarray, _: list[int], __: list[gym.Env]) -> tuple[np.ndarray, None]:
+        seen.append(np.asarray(obs, dtype=np.float64))
+        return predict_batch(policy, obs, deterministic), None
+
+    run_episodes(env_copies(env, min(num_envs, episodes), make_env), act, episodes, seed)
+    return np.concatenate(seen)
+
+
+def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | None = None, min_std: float = 1e-6) -> float:
+    """How far translated states lie from the source policy's own states (0: the same first two moments; lower is better).
+
+    Per source dimension, ``|mean_T - mean_S| / std_S + |log(std_T / std_S)|``, averaged
+    over dimensions; ``translated`` (T) are the states G(y_t) of the transferred policy's
+    rollouts (:func:`visited_states` through the wrapper), ``source`` (S) those of the
+    source policy in its own robot. Left out: ``drop`` (e.g. the agent's coordinates, which
+    drift with the distance travelled) and dimensions that never move in the source
+    (``std_S <= min_std``, as a contact force that stays 0), whose log-ratio would say
+    nothing but dominate. A reward-free score: no reward enters it.
+    """
+    t, s = np.asarray(translated, dtype=np.float64), np.asarray(source, dtype=np.float64)
+    if t.ndim != 2 or s.ndim != 2 or t.shape[1] != s.shape[1]:
+        raise ValueError(f"translated and source states must be [steps, dim] of one dim, got {t.shape} and {s.shape}")
+    keep = np.ones(s.shape[1], dtype=bool)
+    if drop is not None:
+        keep[drop] = False
+    std_s, std_t = s.std(axis=0), t.std(axis=0)
+    keep &= std_s > min_std
+    if not keep.any():
+        raise ValueError("no source dimension moves (all have std <= min_std) or all were dropped")
+    mean_gap = np.abs(t.mean(axis=0) - s.mean(axis=0))[keep] / std_s[keep]
+    spread = np.abs(np.log(np.maximum(std_t[keep], 1e-12) / std_s[keep]))
+    return float(np.mean(mean_gap + spread))
+
+
 def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any) -> dict[str, dict[str, Any]]:
     """The reference rows of a transfer: the source policy in its own robot (the oracle) and random actions in the target.
 

@@ -67,3 +67,36 @@ def test_side_by_side_needs_a_way_to_make_envs_and_a_valid_count():
         evaluate_in_env(gym.make(SOURCE_ID), None, episodes=2, num_envs=0)
     with pytest.raises(ValueError, match="eval.num_envs"):
         load_transfer_config(None, overrides=["eval.num_envs=0"])
+
+
+def test_state_realism_by_hand():
+    from morphtransfer.evaluation import state_realism
+
+    source = np.array([[0.0, 5.0, 1.0], [2.0, 5.0, 3.0]])  # dim 0: mean 1 std 1; dim 1 never moves; dim 2: mean 2 std 1
+    shifted = source + np.array([1.0, 0.0, 0.0])  # dim 0 one std off, the same spread
+    assert state_realism(source, source) == pytest.approx(0.0)
+    assert state_realism(shifted, source) == pytest.approx(1.0 / 2)  # dims 0 and 2 count; the constant dim 1 is left out
+    wider = np.array([[1 - np.e, 9.0, 2 - np.e], [1 + np.e, 9.0, 2 + np.e]])  # std e: |log e| = 1 on dims 0 and 2
+    assert state_realism(wider, source) == pytest.approx(1.0)
+    assert state_realism(shifted, source, drop=slice(0, 1)) == pytest.approx(0.0)
+    with pytest.raises(ValueError, match="one dim"):
+        state_realism(source[:, :2], source)
+
+
+def test_state_realism_ranks_the_true_maps_far_above_wrong_ones():
+    """On the synthetic pair: G* gives translated states the source policy's own; a swapped or mirrored G does not."""
+    from morphtransfer.evaluation import state_realism, visited_states
+
+    source, lin = gym.make(SOURCE_ID), find_linear_env(gym.make(TARGET_ID))
+    both = (spaces(SOURCE_ID), spaces(TARGET_ID))
+    h = lambda x, a: lin.true_target_action(a)  # noqa: E731
+    policy = PointMassController()
+    own = visited_states(source, policy, episodes=4, seed=7)
+
+    def realism(g) -> float:
+        return state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), FunctionMaps(*both, g, h)), policy, 4, 100), own)
+
+    right = realism(lin.true_source_state)
+    swapped = realism(lambda y: lin.true_source_state(y)[..., [1, 0, 3, 2]])
+    mirrored = realism(lambda y: lin.true_source_state(y) * np.array([1.0, -1.0, 1.0, -1.0]))
+    assert right < 0.2 and swapped > 10 * right and mirrored > 10 * right, (right, swapped, mirrored)
