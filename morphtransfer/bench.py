@@ -424,15 +424,16 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out or f"runs/bench/{spec.name}")
     runs = spec.runs()
+    keys = {run: run.key() for run in runs}  # each key loads the run's config: once per run
     records: dict[str, dict[str, Any]] = {}
     todo = []
     for run in runs:
-        path = out / "runs" / run.key() / "run.json"
+        path = out / "runs" / keys[run] / "run.json"
         record = _read_run(path) if path.exists() else None
         if record is None:
             todo.append(run)
         else:
-            records[run.key()] = record
+            records[keys[run]] = record
     # the oracle and random rows: once per pair and evaluation setting
     references: dict[str, dict[str, Any]] = {}
     reference_of: dict[str, str] = {}
@@ -444,7 +445,7 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
             if not path.exists():
                 _write_atomic(path, {"pair": run.pair, "eval": to_dict(config.eval), **baselines(run.pair, config)})
             references[ref] = json.loads(path.read_text())
-        reference_of[run.key()] = ref
+        reference_of[keys[run]] = ref
     if not make_missing:
         todo = []
     bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc=f"bench {spec.name}", disable=not progress, dynamic_ncols=True)
@@ -459,7 +460,7 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
         records[outcome["key"]] = outcome
         bar.set_postfix_str(f"{run.cell}: {np.mean(outcome['returns']):.1f}")
     bar.close()
-    ordered = [dict(records[r.key()], reference=references[reference_of[r.key()]]) for r in runs if r.key() in records]
+    ordered = [dict(records[keys[r]], reference=references[reference_of[keys[r]]]) for r in runs if keys[r] in records]
     write_tables(spec, out, ordered)
     if failed:
         raise BenchRunsFailed(failed)

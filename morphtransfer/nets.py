@@ -137,7 +137,7 @@ class InverseDynamics(GaussianHead):
     def forward(self, state: torch.Tensor, next_state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # type: ignore[override]
         return super().forward(torch.cat([state, next_state], dim=-1))
 
-    def freeze(self) -> InverseDynamics:
+    def freeze(self):
         """Fix the parameters: gradients still flow *through* the model, never into it."""
         for p in self.parameters():
             p.requires_grad_(False)
@@ -154,8 +154,4 @@ class ForwardModel(nn.Module):
     def forward(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         return self.net(torch.cat([state, action], dim=-1))
 
-    def freeze(self) -> ForwardModel:
-        """Fix the parameters: gradients still flow *through* the model, never into it."""
-        for p in self.parameters():
-            p.requires_grad_(False)
-        return self.eval()
+    freeze = InverseDynamics.freeze  # the same: gradients flow through, never into it
