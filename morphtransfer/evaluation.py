@@ -50,8 +50,9 @@ def run_episodes(envs: Sequence[gym.Env], act: ActFn, episodes: int, seed: int, 
     ``act`` gets the observations of every running episode at once (with their episode
     indices and envs); each env's action space is seeded with its episode's seed at reset, for
     random actions. ``on_step(k, info)`` sees every step's info. Returns one record per
-    episode, in episode order: ``return``, ``length`` and ``steps`` (the per-step extras
-    ``act`` returned, if any).
+    episode, in episode order: ``return``, ``length``, ``steps`` (the per-step extras
+    ``act`` returned, if any) and, where the env's ``info`` has ``is_success`` (the arm
+    tasks), ``success``: its value at the episode's last step.
     """
     records: list[dict[str, Any]] = [{"return": 0.0, "length": 0, "steps": []} for _ in range(episodes)]
     running: dict[int, tuple[int, np.ndarray]] = {}  # env slot -> (episode, current observation)
@@ -79,6 +80,8 @@ def run_episodes(envs: Sequence[gym.Env], act: ActFn, episodes: int, seed: int, 
                 records[k]["steps"].append(extras[row])
             if on_step is not None:
                 on_step(k, info)
+            if "is_success" in info:
+                records[k]["success"] = bool(info["is_success"])
             if terminated or truncated:
                 del running[slot]
                 bar.update(1)
@@ -163,6 +166,7 @@ def evaluate_transfer(
         "alignment_l1_per_step": l1_t,
         "alignment_l2_per_step": l2_t,
         "episodes_alive_per_step": alive,
+        **success_rate(records),
     }
 
 
@@ -194,7 +198,14 @@ def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, see
               "return_std": float(np.std(returns)), "episode_lengths": [r["length"] for r in records]}
     if at_bounds:
         result["target_actions_at_bounds"] = float(np.mean(at_bounds))
+    result.update(success_rate(records))
     return result
+
+
+def success_rate(records: Sequence[dict[str, Any]]) -> dict[str, float]:
+    """``{"success_rate": share of episodes that ended in success}`` where the env reports success; else ``{}``."""
+    flags = [r["success"] for r in records if "success" in r]
+    return {"success_rate": float(np.mean(flags))} if flags and len(flags) == len(records) else {}
 
 
 def visited_states(env: gym.Env, policy: Policy, episodes: int = 2, seed: int = 0, deterministic: bool = True,
@@ -214,7 +225,7 @@ def visited_states(env: gym.Env, policy: Policy, episodes: int = 2, seed: int = 
     return np.concatenate(seen)
 
 
-def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | None = None, min_std: float = 1e-6) -> float:
+def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | Sequence[int] | None = None, min_std: float = 1e-6) -> float:
     """How far translated states lie from the source policy's own states (0: the same first two moments; lower is better).
 
     Per source dimension, ``|mean_T - mean_S| / std_S + |log(std_T / std_S)|``, averaged
@@ -230,7 +241,7 @@ def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | None
         raise ValueError(f"translated and source states must be [steps, dim] of one dim, got {t.shape} and {s.shape}")
     keep = np.ones(s.shape[1], dtype=bool)
     if drop is not None:
-        keep[drop] = False
+        keep[drop if isinstance(drop, slice) else list(drop)] = False
     std_s, std_t = s.std(axis=0), t.std(axis=0)
     keep &= std_s > min_std
     if not keep.any():

@@ -58,8 +58,9 @@ class TransferModel(nn.Module):
             rows = {"_prior_u_index": [p.source_to_target for p in priors], "_prior_a_index": [p.target_to_source for p in priors]}
             for name, value in rows.items():
                 self.register_buffer(name, torch.as_tensor(value, dtype=torch.long), persistent=False)
-            self.register_buffer("_prior_u_mirror", torch.as_tensor([p.signs("source_to_target") for p in priors]) < 0, persistent=False)
-            self.register_buffer("_prior_a_mirror", torch.as_tensor([p.signs("target_to_source") for p in priors]) < 0, persistent=False)
+            # sign per copy: +1 copy, -1 mirrored copy, 0 no counterpart (held at the box's centre)
+            self.register_buffer("_prior_u_sign", torch.as_tensor([p.signs("source_to_target") for p in priors]), persistent=False)
+            self.register_buffer("_prior_a_sign", torch.as_tensor([p.signs("target_to_source") for p in priors]), persistent=False)
         k = members
         self.F = StateMap(x_dim, y_dim, nets.map_hidden, k)
         self.G = StateMap(y_dim, x_dim, nets.map_hidden, k)
@@ -84,18 +85,20 @@ class TransferModel(nn.Module):
                     full = getattr(layer, p)
                     setattr(layer, p, nn.Parameter(full.data[k : k + 1].clone(), requires_grad=full.requires_grad))
         if self.has_action_prior:
-            for name in ("_prior_u_index", "_prior_a_index", "_prior_u_mirror", "_prior_a_mirror"):
+            for name in ("_prior_u_index", "_prior_a_index", "_prior_u_sign", "_prior_a_sign"):
                 setattr(one, name, getattr(self, name)[k : k + 1].clone())
         one.members = 1
         return one
 
     def prior_target_action(self, a: torch.Tensor) -> torch.Tensor:
-        """H0(a): each target actuator copies its source actuator, rescaled between the boxes (mirrored where its sign is -1)."""
-        return _copy_actuators(a, self._prior_u_index, self._prior_u_mirror, self.inv_X, self.inv_Y)
+        """H0(a): each target actuator copies its source actuator, rescaled between the boxes (mirrored where its sign is -1,
+        the box's centre where it is 0)."""
+        return _copy_actuators(a, self._prior_u_index, self._prior_u_sign, self.inv_X, self.inv_Y)
 
     def prior_source_action(self, u: torch.Tensor) -> torch.Tensor:
-        """P0(u): each source actuator copies its target actuator, rescaled between the boxes (mirrored where its sign is -1)."""
-        return _copy_actuators(u, self._prior_a_index, self._prior_a_mirror, self.inv_Y, self.inv_X)
+        """P0(u): each source actuator copies its target actuator, rescaled between the boxes (mirrored where its sign is -1,
+        the box's centre where it is 0)."""
+        return _copy_actuators(u, self._prior_a_index, self._prior_a_sign, self.inv_Y, self.inv_X)
 
     def state_map_parameters(self) -> list[nn.Parameter]:
         """Parameters of the state maps F and G."""
@@ -111,21 +114,23 @@ class TransferModel(nn.Module):
         return [p for d in (self.D_X, self.D_Y, self.D_A, self.D_U) if d is not None for p in d.parameters()]
 
 
-def _copy_actuators(action: torch.Tensor, index: torch.Tensor, mirror: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
-    """``out_i = action[index_i]`` mapped from ``from_box``'s action box to ``to_box``'s, flipped where ``mirror_i``.
+def _copy_actuators(action: torch.Tensor, index: torch.Tensor, sign: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
+    """``out_i = action[index_i]`` mapped from ``from_box``'s action box to ``to_box``'s, flipped where ``sign_i`` is -1
+    and the centre of ``to_box`` where it is 0.
 
-    ``index``/``mirror`` are ``[members, dims]``: member k's rows of ``action``
+    ``index``/``sign`` are ``[members, dims]``: member k's rows of ``action``
     (``[members, batch, dim]``; ``[batch, dim]`` for one member) use row k. The boxes are
     those of the domains' inverse models (their ``low``/``high`` buffers).
     """
     if action.dim() == 2 or len(index) == 1:
-        index, mirror = index[0], mirror[0]
+        index, sign = index[0], sign[0]
         picked = action[..., index]
     else:
         picked = torch.gather(action, -1, index[:, None, :].expand(*action.shape[:-1], index.shape[-1]))
-        index, mirror = index[:, None, :], mirror[:, None, :]
+        index, sign = index[:, None, :], sign[:, None, :]
     unit = (picked - from_box.low[index]) / (from_box.high[index] - from_box.low[index])
-    unit = torch.where(mirror, 1.0 - unit, unit)
+    unit = torch.where(sign < 0, 1.0 - unit, unit)
+    unit = torch.where(sign == 0, torch.full_like(unit, 0.5), unit)
     return to_box.low + unit * (to_box.high - to_box.low)
 
 

@@ -199,6 +199,7 @@ def train_source(
         "return_std": float(np.std(returns)),
         "returns": returns,
         "episode_lengths": lengths,
+        **({"success_rate": evaluation["success_rate"]} if "success_rate" in evaluation else {}),
         "wall_time_s": round(wall, 1),
         "machine": machine(),
         "versions": library_versions(),

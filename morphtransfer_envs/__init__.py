@@ -8,8 +8,10 @@ Importing this package registers the Gymnasium IDs below and the built-in pairs:
     env = gym.make("MorphTransfer/HalfCheetah3Leg-v0")
     pair = morphtransfer_envs.get_pair("halfcheetah-3leg")
 
-Every observation starts with the agent's 2D coordinates (``obs[0:2]``); pass
-``coordinates=False`` to ``gym.make`` to drop them.
+Every locomotion observation starts with the agent's 2D coordinates (``obs[0:2]``);
+pass ``coordinates=False`` to ``gym.make`` to drop them. The robot arms
+(``Reach<Arm>-v0``, robosuite) carry their end-effector position instead
+(:mod:`morphtransfer_envs.manipulation`).
 """
 
 from __future__ import annotations
@@ -48,6 +50,10 @@ SYNTHETIC_ENVS: dict[str, dict] = {
 }
 SYNTHETIC_EPISODE_STEPS = 50
 
+#: Robot-arm reaching on robosuite (:mod:`morphtransfer_envs.manipulation`); making one imports robosuite.
+MANIPULATION_ENVS: dict[str, str] = {f"{NAMESPACE}/Reach{arm}-v0": arm for arm in ("Jaco", "Kinova3", "UR5e", "Panda")}
+MANIPULATION_EPISODE_STEPS = 200
+
 BUILTIN_PAIRS = [
     # handmade_state_index: layouts are 2 coordinates, qpos[1:] or qpos[2:], qvel; joints in MJCF body order,
     # the added limb's last. The 3-leg cheetah: qpos rootz rooty bthigh bshin bfoot fthigh fshin ffoot bthigh2
@@ -61,6 +67,14 @@ BUILTIN_PAIRS = [
          handmade_state_index=(0, 1, 2, 3, 4, *range(6, 11))),
     Pair("ant-5leg", f"{NAMESPACE}/Ant-v0", f"{NAMESPACE}/Ant5Leg-v0",
          config="ant-5leg", description="4-legged Ant -> 5-legged Ant"),
+    # The arms' alignment coordinates are the end-effector position, obs[layout["eef_pos"]]
+    # (manipulation.ReachEnv.layout): after 3 x joints cos/sin/vel.
+    Pair("jaco-kinova3", f"{NAMESPACE}/ReachJaco-v0", f"{NAMESPACE}/ReachKinova3-v0",
+         source_coords=slice(21, 24), target_coords=slice(21, 24),
+         config="jaco-kinova3", description="reach a cube: Kinova Jaco (7 joints) -> Kinova Gen3 (7 joints)"),
+    Pair("ur5e-panda", f"{NAMESPACE}/ReachUR5e-v0", f"{NAMESPACE}/ReachPanda-v0",
+         source_coords=slice(18, 21), target_coords=slice(21, 24),
+         config="ur5e-panda", description="reach a cube: UR5e (6 joints) -> Franka Panda (7 joints)"),
     Pair("pointmass-linear", f"{NAMESPACE}/PointMass-v0", f"{NAMESPACE}/PointMassLinear-v0",
          config="pointmass-linear", description="synthetic: point mass -> linearly mixed point mass (known answer)"),
 ]
@@ -78,6 +92,10 @@ def _register() -> None:
     for env_id, spec in SYNTHETIC_ENVS.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=spec["entry_point"], max_episode_steps=SYNTHETIC_EPISODE_STEPS)
+    for env_id, arm in MANIPULATION_ENVS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point="morphtransfer_envs.manipulation:make_reach_env", kwargs={"robot": arm},
+                         max_episode_steps=MANIPULATION_EPISODE_STEPS)
     for pair in BUILTIN_PAIRS:
         register_pair(pair)
 
@@ -87,6 +105,7 @@ _register()
 __all__ = [
     "ENTRY_POINT_GROUP",
     "LOCOMOTION_ENVS",
+    "MANIPULATION_ENVS",
     "Pair",
     "get_pair",
     "list_pairs",

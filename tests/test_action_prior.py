@@ -31,6 +31,18 @@ def test_prior_copies_actuators_and_rescales_between_boxes():
     assert model.prior_source_action(u)[0].tolist() == pytest.approx([-0.5, 1.0])
 
 
+def test_prior_holds_actuators_without_counterpart_at_the_box_centre():
+    model = build(ActionPriorConfig(source_to_target=[1, 0, 0], target_to_source=[2, 0], source_to_target_signs=[1, 0, -1],
+                                    target_to_source_signs=[0, 1]))
+    a = torch.tensor([[0.5, -1.0], [-0.5, 1.0]])
+    # u0 <- a1 in [-2, 2]; u1 held at the centre of [0, 1]; u2 <- a0 mirrored in [-1, 1]
+    assert model.prior_target_action(a).tolist() == [pytest.approx([-2.0, 0.5, -0.5]), pytest.approx([2.0, 0.5, 0.5])]
+    # a0 held at 0, the centre of [-1, 1]; a1 <- u0 = 2, the top of [-2, 2]
+    assert model.prior_source_action(torch.tensor([[2.0, 0.0, -0.5]]))[0].tolist() == pytest.approx([0.0, 1.0])
+    with pytest.raises(ValueError, match="1, -1 or 0"):
+        ActionPriorConfig(source_to_target=[0], target_to_source=[0], source_to_target_signs=[2])
+
+
 def test_prior_is_required_and_checked():
     with pytest.raises(ValueError, match="action_prior"):
         build(None)
@@ -64,7 +76,7 @@ def test_warm_start_runs_once_and_pulls_inverse_effects_to_the_prior(synthetic_d
     assert loaded.config.action_prior.source_to_target == [1, 0] and loaded.maps.model.has_action_prior
 
 
-@pytest.mark.parametrize("pair_name", ["halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
+@pytest.mark.parametrize("pair_name", ["halfcheetah-3leg", "swimmer-4link", "ant-5leg", "jaco-kinova3", "ur5e-panda"])
 def test_shipped_pair_priors_fit_their_robots(pair_name):
     import morphtransfer_envs
     from morphtransfer import load_transfer_config
@@ -75,5 +87,12 @@ def test_shipped_pair_priors_fit_their_robots(pair_name):
         source.observation_space.shape[0], source.action_space.low, source.action_space.high,
         target.observation_space.shape[0], target.action_space.low, target.action_space.high, config.nets, config.action_prior)
     a = torch.as_tensor(np.eye(source.action_space.shape[0], dtype=np.float32))
-    copied = model.prior_target_action(a)  # each target actuator copies exactly one source actuator
-    assert torch.all((copied == 1).sum(dim=0) == 1) and torch.all((copied == 1).sum(dim=1) >= 1)
+    copied = model.prior_target_action(a)  # each target actuator copies exactly one source actuator, or none (held)
+    held = torch.as_tensor(config.action_prior.signs("source_to_target")) == 0
+    centre = torch.as_tensor((target.action_space.low + target.action_space.high) / 2)
+    assert torch.all(copied[:, held] == centre[held])
+    at_top = (copied == 1) | ((copied == -1) & ~held)  # a unit command, copied straight or mirrored
+    assert torch.all(at_top[:, ~held].sum(dim=0) == 1)
+    # every source actuator drives some target actuator, but one the other way round holds (no counterpart)
+    unmatched = torch.as_tensor(config.action_prior.signs("target_to_source")) == 0
+    assert torch.all(at_top[~unmatched].sum(dim=1) >= 1) and torch.all(at_top[unmatched].sum(dim=1) == 0)
