@@ -46,13 +46,16 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
 from tqdm.auto import tqdm
 
-from morphtransfer.config import SELECTION_CRITERIA, TransferConfig, load_transfer_config, to_dict
+if TYPE_CHECKING:
+    from morphtransfer.domains import Domain
+
+from morphtransfer.config import SELECTION_CRITERIA, DataConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict
 
 #: The paper's Table I (5 seeds x 10 episodes, mean +- std, target-return selection), for the ratio column.
 #: ``ecc-prior`` is compared with the paper's ECC too: the paper's numbers come from its public code, which
@@ -64,6 +67,10 @@ PAPER_TABLE1: dict[str, dict[str, tuple[float, float | None]]] = {
                       "ecc": (207, 22), "ecc-prior": (207, 22), "ecc-nosym": (55, 33)},
     "ant-5leg": {"oracle": (4320, 49), "random": (-214, None), "cyclegan": (29, None), "dcc": (671, 190),
                  "ecc": (872, 78), "ecc-prior": (872, 78), "ecc-nosym": (720, 159)},
+    "jaco-kinova3": {"oracle": (45.3, 3.7), "random": (0.57, None), "cyclegan": (1.57, None), "dcc": (8.53, 7.25),
+                     "ecc": (11.25, 6.35), "ecc-prior": (11.25, 6.35), "ecc-nosym": (7.12, 5.13)},
+    "ur5e-panda": {"oracle": (46.0, 1.4), "random": (1.12, None), "cyclegan": (1.87, None), "dcc": (6.89, 5.36),
+                   "ecc": (7.34, 5.15), "ecc-prior": (7.34, 5.15), "ecc-nosym": (7.01, 5.82)},
 }
 
 #: Run-identity version: bump when what a run computes changes, so cached runs are not reused.
@@ -106,7 +113,10 @@ class Run:
         import morphtransfer_envs
 
         pair = morphtransfer_envs.get_pair(self.pair)
-        ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": to_dict(self.config()),
+        config = to_dict(self.config())
+        if self.criterion != "realism":  # settings only the realism criterion reads do not decide other runs
+            config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
+        ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": config,
                  "criterion": self.criterion}  # the config holds the method
         if self.method == HANDMADE:  # only the maps and the evaluation decide it
             config = self.config()
@@ -257,15 +267,58 @@ def handmade_maps(pair_name: str, config: TransferConfig):
 
     def copy_motors(x: np.ndarray, a: np.ndarray) -> np.ndarray:
         unit = (a[..., motors] - low) / (high - low)  # each copied command, rescaled between the boxes, flipped where mirrored
-        unit = np.where(signs < 0, 1.0 - unit, unit)
+        unit = np.where(signs < 0, 1.0 - unit, np.where(signs == 0, 0.5, unit))  # 0: no counterpart, the box's centre
         return (t_low + unit * (t_high - t_low)).astype(np.float32)
 
     return FunctionMaps((source.observation_space, source.action_space), (target.observation_space, target.action_space),
                         lambda y: y[..., state], copy_motors)
 
 
-def run_one(run: Run) -> dict[str, Any]:
-    """Fit and evaluate one run (a worker's job): the transferred policy's returns and alignment error."""
+#: Dataset-cache version: bump when what collection writes changes.
+DATA_FORMAT = 1
+
+
+def cached_domain(env_id: str, role: str, seed: int, data: DataConfig, folder: str | Path | None) -> Domain:
+    """The env ``env_id`` as a domain whose random-action dataset comes from ``folder`` when there.
+
+    Runs of a bench that differ only in method share their data (same pair, data config and
+    seed), so a dataset is collected once and read back by the others (``<hash>.npz``,
+    written atomically). ``folder=None`` or one that cannot be written: collected as in a
+    plain fit.
+    """
+    from morphtransfer.data import Transitions
+    from morphtransfer.domains import Domain, as_domain
+
+    domain = as_domain(env_id, role)
+    if folder is None:
+        return domain
+    ident = {"format": DATA_FORMAT, "env": env_id, "episodes": data.episodes, "seed": seed,
+             "max_episode_steps": data.max_episode_steps, "std_floor": data.std_floor}
+    path = Path(folder) / f"{hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:16]}.npz"
+    transitions = None
+    if path.exists():
+        try:
+            transitions = Transitions.load(path)
+        except Exception as exc:  # noqa: BLE001 - a damaged cache file is collected again
+            print(f"warning: cached dataset {path} could not be read ({type(exc).__name__}: {exc}); collecting it again")
+    if transitions is None:
+        transitions = domain.transitions(data.episodes, seed, workers=data.workers, max_episode_steps=data.max_episode_steps,
+                                         std_floor=data.std_floor, progress=False)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f"tmp-{os.getpid()}-{path.name}")
+            transitions.save(tmp)
+            os.replace(tmp, path)
+        except OSError as exc:
+            print(f"warning: dataset cache {path.parent} not writable ({exc}); the dataset is not kept")
+    return Domain(domain.name, domain.observation_space, domain.action_space, env=domain.env, data=transitions)
+
+
+def run_one(run: Run, data_dir: str | None = None) -> dict[str, Any]:
+    """Fit and evaluate one run (a worker's job): the transferred policy's returns and alignment error.
+
+    ``data_dir``: where the random-action datasets are cached (:func:`cached_domain`).
+    """
     import torch
 
     import morphtransfer_envs
@@ -282,7 +335,10 @@ def run_one(run: Run) -> dict[str, Any]:
     if run.method == HANDMADE:
         maps, selection, action_prior = handmade_maps(run.pair, config), {}, {"found_by": "the pair config's action_prior"}
     else:
-        maps, report = fit(pair.source_id, pair.target_id, config=config, policy=policy, progress=False)
+        source_seed, target_seed = dataset_seeds(config)
+        source = cached_domain(pair.source_id, "source", source_seed, config.data, data_dir)
+        target_data = cached_domain(pair.target_id, "target", target_seed, config.data, data_dir)
+        maps, report = fit(source, target_data, config=config, policy=policy, progress=False)
         selection, action_prior = report.selection, report.action_prior
     fit_seconds = time.time() - start
     target = as_domain(pair.target_id, "target")
@@ -290,7 +346,7 @@ def run_one(run: Run) -> dict[str, Any]:
     result = evaluate_transfer(CrossDomainTransferWrapper(target.make_env("target"), maps), policy, episodes=e.episodes, seed=e.seed,
                                deterministic=e.deterministic, source_coords=pair.source_coords, target_coords=pair.target_coords,
                                num_envs=e.num_envs, make_env=target.env_factory())
-    return {"run": dataclasses.asdict(run), "key": run.key(), "returns": result["returns"],
+    return {"run": dataclasses.asdict(run), "key": run.key(), "returns": result["returns"], "success_rate": result.get("success_rate"),
             "alignment_l2_per_step": result.get("alignment_l2_per_step"), "alignment_l2_mean": result.get("alignment_l2_mean"),
             "selection": selection, "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1),
             "seconds": round(time.time() - start, 1), "machine": machine()}
@@ -350,7 +406,7 @@ def _write_atomic(path: Path, data: dict[str, Any]) -> None:
 Outcome = tuple[Run, "dict[str, Any] | Exception"]
 
 
-def _executor(workers: int, ray_address: str | None, cpus: int) -> Callable[[Sequence[Run]], Iterable[Outcome]]:
+def _executor(workers: int, ray_address: str | None, cpus: int, data_dir: str | None) -> Callable[[Sequence[Run]], Iterable[Outcome]]:
     """A function that makes the runs and yields each with its record (or the exception it raised) as it finishes."""
     if ray_address:
         try:
@@ -362,7 +418,7 @@ def _executor(workers: int, ray_address: str | None, cpus: int) -> Callable[[Seq
             if not ray.is_initialized():
                 ray.init(address=ray_address)
             task = ray.remote(num_cpus=cpus)(run_one)
-            of = {task.remote(r): r for r in runs}
+            of = {task.remote(r, data_dir): r for r in runs}
             pending = list(of)
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
@@ -376,7 +432,7 @@ def _executor(workers: int, ray_address: str | None, cpus: int) -> Callable[[Seq
     def in_process(runs: Sequence[Run]) -> Iterable[Outcome]:
         for r in runs:
             try:
-                yield r, run_one(r)
+                yield r, run_one(r, data_dir)
             except Exception as exc:  # noqa: BLE001 - reported with its run at the end
                 yield r, exc
 
@@ -386,7 +442,7 @@ def _executor(workers: int, ray_address: str | None, cpus: int) -> Callable[[Seq
     def on_processes(runs: Sequence[Run]) -> Iterable[Outcome]:
         # spawn: torch and MuJoCo in a forked child of a process that used them are not safe
         with futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            of = {pool.submit(run_one, r): r for r in runs}
+            of = {pool.submit(run_one, r, data_dir): r for r in runs}
             for job in futures.as_completed(of):
                 exc = job.exception()
                 yield of[job], exc if exc is not None else job.result()
@@ -413,12 +469,17 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         return None
 
 
+#: Where benches keep the random-action datasets their runs share (large; outside the results folder).
+DATA_CACHE = Path("runs/bench-data")
+
+
 def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, ray_address: str | None = None,
-              progress: bool = True, make_missing: bool = True) -> BenchResult:
+              progress: bool = True, make_missing: bool = True, data_cache: str | Path | None = DATA_CACHE) -> BenchResult:
     """Make every run of ``spec`` not already in ``out`` and write results.json, results.csv and TABLE.md.
 
     ``make_missing=False`` writes the tables from the runs already there (a bench still
-    under way, or cut short), the missing ones left out of their cells.
+    under way, or cut short), the missing ones left out of their cells. ``data_cache``: the
+    folder of shared datasets (:func:`cached_domain`; ``None``: every run collects its own).
     """
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
@@ -450,7 +511,7 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
         todo = []
     bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc=f"bench {spec.name}", disable=not progress, dynamic_ncols=True)
     failed: list[tuple[str, int, str]] = []
-    for run, outcome in _executor(workers, ray_address, spec.cpus_per_run)(todo):
+    for run, outcome in _executor(workers, ray_address, spec.cpus_per_run, None if data_cache is None else str(data_cache))(todo):
         bar.update(1)
         if isinstance(outcome, Exception):
             failed.append((run.cell, run.seed, f"{type(outcome).__name__}: {outcome}"))
@@ -488,6 +549,8 @@ def write_tables(spec: BenchSpec, out: Path, records: list[dict[str, Any]]) -> N
         seed_means = [float(np.mean(r["returns"])) for r in sorted(rs, key=lambda r: r["run"]["seed"])]
         paper = PAPER_TABLE1.get(pair, {}).get(method, (None, None))[0] if not variant else None
         summary = cell_summary(seed_means, oracle, random)
+        successes = [r["success_rate"] for r in rs if r.get("success_rate") is not None]  # tasks that report success
+        summary["success_rate"] = float(np.mean(successes)) if successes and len(successes) == len(rs) else None
         cells.append({"pair": pair, "variant": variant, "criterion": criterion, "method": method,
                       "seeds": sorted(r["run"]["seed"] for r in rs), "per_seed": seed_means, **summary,
                       "oracle": oracle, "random": random, "paper": paper,
@@ -510,6 +573,7 @@ def write_tables(spec: BenchSpec, out: Path, records: list[dict[str, Any]]) -> N
 def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
     """Table I's layout, one table per selection criterion: a row per pair (and sweep value), a column per method."""
     names = {"unpaired": "reward-free selection (held-out cycle terms; no target reward read)",
+             "realism": "realism selection (translated states of target rollouts against the source policy's; no target reward read)",
              "target-return": "target-return selection (an oracle that reads target rewards, as the paper's numbers)"}
     lines = [f"# Bench `{spec.name}`", "",
              f"Seeds {', '.join(map(str, spec.seeds))}. Each cell: mean ± std over seeds of the per-seed mean return "
@@ -536,6 +600,8 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
                 text += f"<br>gap {c['share_of_random_to_oracle_gap']:.0%}"
                 if c["oracle"] > 0:
                     text += f", oracle {c['share_of_oracle']:.0%}"
+                if c.get("success_rate") is not None:
+                    text += f"<br>success {c['success_rate']:.0%}"
                 if method != HANDMADE and len(c["per_seed"]) < len(spec.seeds):
                     text += f"<br>{len(c['per_seed'])} of {len(spec.seeds)} seeds"
                 if c["ours_over_paper"] is not None:

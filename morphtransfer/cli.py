@@ -26,7 +26,7 @@ from typing import Any
 import gymnasium as gym
 
 import morphtransfer_envs
-from morphtransfer.config import TransferConfig, dataset_seeds, load_source_config, load_transfer_config, to_dict
+from morphtransfer.config import ROLLOUT_CRITERIA, TransferConfig, dataset_seeds, load_source_config, load_transfer_config, to_dict
 from morphtransfer.methods import METHODS
 
 DOMAIN_HELP = ("{role} robot instead of the pair's: a registered env ID, 'package.module:factory', a .npz "
@@ -207,7 +207,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
         data = [(source, target)] * len(configs)  # one dataset, every seed's own initialisation and sampling
     else:
         data = [_collect(pair, c, out.parent / ("data" if seeds is None else f"data-seed{c.seed}")) for c in configs]
-    policy = _policy(pair, args) if config.selection.criterion == "target-return" else None
+    policy = _policy(pair, args) if config.selection.criterion in ROLLOUT_CRITERIA else None
     _fit_members(pair, configs, data, outs, policy)
     return 0
 
@@ -300,7 +300,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     policy = _policy(pair, args)
     data = [_collect(pair, c, folder / "data") for c, folder in zip(configs, folders)]
     members, fit_seconds = _fit_members(pair, configs, data, [f / "model.pt" for f in folders],
-                                        policy if config.selection.criterion == "target-return" else None)
+                                        policy if config.selection.criterion in ROLLOUT_CRITERIA else None)
     baselines = _baselines(pair, policy, config)
     summaries = []
     for (maps, report), folder in zip(members, folders):
@@ -331,7 +331,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from morphtransfer.bench import load_bench, run_bench
 
     spec = load_bench(args.file)
-    result = run_bench(spec, out=args.out, workers=args.workers, ray_address=args.ray, make_missing=not args.tables_only)
+    cache = {} if args.data_cache is None else {"data_cache": None if args.data_cache == "none" else args.data_cache}
+    result = run_bench(spec, out=args.out, workers=args.workers, ray_address=args.ray, make_missing=not args.tables_only, **cache)
     missing = len(spec.runs()) - len(result.runs)
     print(f"bench {spec.name}: {len(result.runs)} runs ({result.computed} computed, {len(result.runs) - result.computed} read back"
           + (f", {missing} missing" if missing else "") + f"); wrote {result.out / 'TABLE.md'}, results.json, results.csv")
@@ -344,7 +345,8 @@ def cmd_train_source(args: argparse.Namespace) -> int:
     config = load_source_config(args.config or args.env_id, total_steps=args.steps, seed=args.seed)
     run_dir = Path(args.run_dir or f"runs/sources/{config.env_id.split('/')[-1]}-seed{config.seed}")
     results = train_source(config, run_dir, progress=not args.no_progress)
-    print(f"{config.env_id}: return {results['return_mean']:.1f} +- {results['return_std']:.1f} over "
+    success = f", success {results['success_rate']:.0%}" if "success_rate" in results else ""
+    print(f"{config.env_id}: return {results['return_mean']:.1f} +- {results['return_std']:.1f}{success} over "
           f"{results['eval_episodes']} episodes after {results['steps']} steps ({results['wall_time_s']:.0f} s); {run_dir}")
     return 0
 
@@ -418,6 +420,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="methods x pairs x seeds from a bench file: results.json, results.csv, TABLE.md")
     p.add_argument("file", help="a bench YAML, e.g. benchmarks/smoke.yaml (see morphtransfer.bench)")
     p.add_argument("--out", help="output folder (default: runs/bench/<name>); finished runs there are read back, not rerun")
+    p.add_argument("--data-cache", metavar="DIR", help="folder of the random-action datasets that runs share "
+                   "(default: runs/bench-data; 'none': every run collects its own)")
     p.add_argument("--workers", type=int, default=1, help="local worker processes, one run each (default 1)")
     p.add_argument("--ray", metavar="ADDRESS", help="send each run to this Ray cluster as a task (optional extra [ray])")
     p.add_argument("--tables-only", action="store_true", help="write the tables from the runs already made; make none")

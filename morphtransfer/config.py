@@ -23,7 +23,9 @@ T = TypeVar("T")
 ADVERSARIAL_LOSSES = ("lsgan", "gan")
 LOSS_REDUCTIONS = ("mean", "sum")
 EFFECT_LOSSES = ("kl", "l1")
-SELECTION_CRITERIA = ("unpaired", "target-return", "last")
+SELECTION_CRITERIA = ("unpaired", "realism", "target-return", "last")
+#: The criteria that run the transferred source policy in the target (they need the policy and the envs).
+ROLLOUT_CRITERIA = ("realism", "target-return")
 
 
 def from_dict(cls: type[T], data: dict[str, Any], where: str = "") -> T:
@@ -329,17 +331,27 @@ class SelectionConfig:
     """How the final maps are chosen among the checkpoints of phase 2.
 
     ``criterion``: ``"unpaired"`` (held-out state cycle + effect losses, no reward
-    used: the default, as the paper's claim needs) or ``"target-return"`` (return of
-    the transferred source policy in the target env: the public code's behaviour, an
-    oracle that uses target rewards, reported as such) or ``"last"``.
+    used: the default, as the paper's claim needs); ``"realism"`` (no reward used
+    either: the transferred policy is run in the target for ``realism_episodes`` and
+    its translated states G(y_t) are compared with the source policy's own states in
+    the source, :func:`morphtransfer.evaluation.state_realism`; lower is better;
+    ``realism_drop`` lists source observation dims left out, such as the agent's
+    coordinates, which drift with the distance travelled); ``"target-return"`` (return
+    of the transferred source policy in the target env: the public code's behaviour,
+    an oracle that uses target rewards, reported as such); or ``"last"``.
     """
 
     criterion: str = "unpaired"
     target_return_episodes: int = 3
+    realism_episodes: int = 2
+    realism_drop: list[int] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         _check_choice("selection.criterion", self.criterion, SELECTION_CRITERIA)
         _check_range("selection.target_return_episodes", self.target_return_episodes, 1)
+        _check_range("selection.realism_episodes", self.realism_episodes, 1)
+        for i in self.realism_drop:
+            _check_range("selection.realism_drop", i, 0)
 
 
 @dataclass
@@ -368,7 +380,9 @@ class ActionPriorConfig:
     actuator ``i`` copies (``u_i = a_k``, rescaled between the two boxes), and
     ``target_to_source[j]`` the target actuator that source actuator ``j`` copies.
     ``*_signs`` (``+1``/``-1`` per entry; empty: all ``+1``) mirror a copy within the
-    box, for a joint that turns the other way (opposite axis, negated range).
+    box, for a joint that turns the other way (opposite axis, negated range); ``0``
+    marks an actuator with no counterpart, held at its box's centre (the index is then
+    unused; for velocity control the centre is "stay still").
     Empty lists: no prior; a method that needs one then derives it from the robots'
     MuJoCo models (:mod:`morphtransfer.pairing`). Only methods that say so
     (``ecc-prior``) use it: it is knowledge about the morphologies the paper's method
@@ -387,8 +401,8 @@ class ActionPriorConfig:
             signs = getattr(self, f"{name}_signs")
             if signs and len(signs) != len(getattr(self, name)):
                 raise ValueError(f"action_prior.{name}_signs has {len(signs)} entries for {len(getattr(self, name))} in {name}")
-            if any(s not in (1, -1) for s in signs):
-                raise ValueError(f"action_prior.{name}_signs: each entry is 1 or -1, got {signs}")
+            if any(s not in (1, -1, 0) for s in signs):
+                raise ValueError(f"action_prior.{name}_signs: each entry is 1, -1 or 0 (no counterpart), got {signs}")
         if bool(self.source_to_target) != bool(self.target_to_source):
             raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")
 

@@ -267,8 +267,9 @@ def fit(
             over the defaults (e.g. ``{"method": "ecc-prior", "action_prior": {...}}``),
             or ``None`` for the defaults, which size every network from the spaces.
         seed: run seed of data, initialisation and sampling (``None``: the config's).
-        policy: a source policy with ``predict``; the oracle selection criterion
-            ``"target-return"`` needs it (and a target env), and ``ecc-prior`` without an
+        policy: a source policy with ``predict``; the selection criteria ``"realism"``
+            (reward-free; needs both envs) and ``"target-return"`` (the oracle; needs the
+            target env) run it, and ``ecc-prior`` without an
             ``action_prior`` on robots that are not MuJoCo models uses it to discover one.
         init: start from (a copy of) these maps and their normalisers instead of a
             fresh initialisation; ``init`` itself is never changed.
@@ -343,10 +344,11 @@ def fit_members(
     configs = [c for c, _ in priors]
     base = configs[0]
     scoring_env = None
-    if base.selection.criterion == "target-return":
+    if base.selection.criterion in ("target-return", "realism"):
         if policy is None:
-            raise ValueError("selection criterion 'target-return' needs fit(policy=...)")
+            raise ValueError(f"selection criterion {base.selection.criterion!r} needs fit(policy=...)")
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
+        source_env = src.make_env("source") if base.selection.criterion == "realism" else None
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:
         if len(seeds) != 1:
@@ -397,9 +399,25 @@ def fit_members(
     def members() -> list[TransferMaps]:
         return [maps_of(k, model if len(seeds) == 1 else model.member(k)) for k in range(len(seeds))]
 
+    realism = None
+    if base.selection.criterion == "realism":
+        from morphtransfer.evaluation import state_realism, visited_states
+        from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+        sel = base.selection
+        rollout_seed = base.eval.seed + 7919  # not the evaluation's episodes
+        # the source policy's own states, once: what translated states should look like
+        source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=rollout_seed)
+
+        def realism(k: int, member: TransferModel) -> float:
+            scored = CrossDomainTransferWrapper(scoring_env, maps_of(k, member))  # no reward is read
+            translated = visited_states(scored, policy, episodes=sel.realism_episodes, seed=rollout_seed)
+            return state_realism(translated, source_states, drop=sel.realism_drop or None)
+
     try:
         reports = fit_maps(model, get_method(base.method), configs, [s[0][0] for s in splits], [s[1][0] for s in splits],
-                           [s[0][1] for s in splits], [s[1][1] for s in splits], target_return=target_return, progress=progress)
+                           [s[0][1] for s in splits], [s[1][1] for s in splits], target_return=target_return, realism=realism,
+                           progress=progress)
     except TrainingDivergedError as exc:
         restored = members()  # restored to their last finite state
         exc.maps = restored[0] if len(restored) == 1 else restored

@@ -221,6 +221,7 @@ def fit_maps(
     source_holdouts: Sequence[Transitions] | None = None,
     target_holdouts: Sequence[Transitions] | None = None,
     target_return: Callable[[int, TransferModel], float] | None = None,
+    realism: Callable[[int, TransferModel], float] | None = None,
     progress: bool = True,
 ) -> list[FitReport]:
     """Train the inverse-dynamics models, then the maps with ``method``'s phases, for every member.
@@ -233,6 +234,8 @@ def fit_maps(
         source_holdouts, target_holdouts: each member's held-out data for the unpaired criterion.
         target_return: ``(member, one-member model) -> mean return`` of the transferred
             policy, needed only for ``selection.criterion == "target-return"`` (an oracle: uses rewards).
+        realism: ``(member, one-member model) -> state realism`` of the transferred policy's
+            rollouts (lower is better; no reward read), needed only for ``selection.criterion == "realism"``.
         progress: show progress bars and print throughput.
 
     Returns:
@@ -247,6 +250,8 @@ def fit_maps(
     # Choice fields were checked when the config was built (morphtransfer.config); these depend on the call.
     if selection.criterion == "target-return" and target_return is None:
         raise ValueError("selection criterion 'target-return' needs a source policy and the target env")
+    if selection.criterion == "realism" and realism is None:
+        raise ValueError("selection criterion 'realism' needs a source policy and both envs")
     holdouts_given = source_holdouts is not None and target_holdouts is not None and all(map(len, [*source_holdouts, *target_holdouts]))
     if selection.criterion == "unpaired" and not holdouts_given:
         raise ValueError("selection criterion 'unpaired' needs held-out data (data.holdout_fraction > 0)")
@@ -323,6 +328,9 @@ def fit_maps(
             elif selection.criterion == "target-return":
                 assert target_return is not None
                 score = -float(target_return(k, member))
+            elif selection.criterion == "realism":
+                assert realism is not None
+                score = float(realism(k, member))
             else:
                 score = -float(global_step)  # "last": the latest is always the best
             reports[k].history.append({"step": global_step, "where": where, "selection_score": score})
@@ -400,4 +408,6 @@ def fit_maps(
                             "best_score": best[k]["score"], "chosen": best[k]["at"], "seed": seeds[k]}
         if selection.criterion == "target-return":
             report.selection["best_target_return"] = -best[k]["score"]  # scores are negated returns
+        elif selection.criterion == "realism":
+            report.selection["best_realism"] = best[k]["score"]
     return reports

@@ -17,7 +17,7 @@ SMOKE = Path(__file__).resolve().parent.parent / "benchmarks" / "smoke.yaml"
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "smoke"
-    assert main(["bench", str(SMOKE), "--out", str(out), "--workers", "2"]) == 0
+    assert main(["bench", str(SMOKE), "--out", str(out), "--workers", "2", "--data-cache", str(out.parent / "data")]) == 0
     return out
 
 
@@ -39,17 +39,31 @@ def test_the_smoke_bench_writes_table_json_and_csv_for_every_method(smoke):
 
 def test_rerunning_recomputes_nothing_and_an_interrupted_bench_resumes(smoke):
     before = (smoke / "TABLE.md").read_text()
-    again = run_bench(load_bench(SMOKE), out=smoke, progress=False)
+    again = run_bench(load_bench(SMOKE), out=smoke, progress=False, data_cache=smoke.parent / "data")
     assert again.computed == 0 and (smoke / "TABLE.md").read_text() == before
     lost = next((smoke / "runs").glob("*/run.json"))  # as if the bench had stopped before this run
     kept = {p: p.stat().st_mtime_ns for p in (smoke / "runs").glob("*/run.json") if p != lost}
     lost.unlink()
-    partial = run_bench(load_bench(SMOKE), out=smoke, progress=False, make_missing=False)  # tables of what is there
+    partial = run_bench(load_bench(SMOKE), out=smoke, progress=False, make_missing=False, data_cache=smoke.parent / "data")
     assert partial.computed == 0 and len(partial.runs) == 11 and not lost.exists()
-    resumed = run_bench(load_bench(SMOKE), out=smoke, progress=False)
+    resumed = run_bench(load_bench(SMOKE), out=smoke, progress=False, data_cache=smoke.parent / "data")
     assert resumed.computed == 1 and lost.exists()
     assert all(p.stat().st_mtime_ns == t for p, t in kept.items())  # nothing already saved was touched
     assert (smoke / "TABLE.md").read_text() == before  # the same run computes the same result
+
+
+def test_runs_share_their_datasets_and_sharing_changes_no_result(smoke):
+    from morphtransfer.bench import run_one
+
+    cache = smoke.parent / "data"
+    datasets = sorted(cache.glob("*.npz"))
+    assert len(datasets) == 2  # one source and one target dataset serve every method and criterion of seed 0
+    run = next(r for r in load_bench(SMOKE).runs() if r.method == "ecc" and r.criterion == "unpaired")
+    recorded = json.loads((smoke / "runs" / run.key() / "run.json").read_text())
+    assert run_one(run, data_dir=None)["returns"] == recorded["returns"]  # collected afresh: the same result
+    datasets[0].write_bytes(b"not a dataset")  # a damaged cache file is collected again
+    assert run_one(run, data_dir=str(cache))["returns"] == recorded["returns"]
+    assert datasets[0].stat().st_size > 1000
 
 
 def test_a_bench_that_changes_a_setting_is_a_new_run():
@@ -105,7 +119,7 @@ def test_on_a_local_ray_cluster_the_smoke_bench_writes_the_same_table(smoke, tmp
     ray = pytest.importorskip("ray")
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
-        result = run_bench(load_bench(SMOKE), out=tmp_path / "smoke", ray_address="auto", progress=False)
+        result = run_bench(load_bench(SMOKE), out=tmp_path / "smoke", ray_address="auto", progress=False, data_cache=tmp_path / "data")
     finally:
         ray.shutdown()
     assert result.computed == 12
@@ -138,7 +152,7 @@ def test_the_handmade_reference_row_is_the_pairs_index_maps_run_once(tmp_path):
     path = tmp_path / "hand.yaml"
     path.write_text("pairs: [swimmer-4link, pointmass-linear]\nmethods: [handmade]\nseeds: 0-2\ncriteria: [unpaired, target-return]\n"
                     "set: [eval.episodes=1, eval.num_envs=1]\n")
-    result = run_bench(load_bench(path), out=tmp_path / "out", progress=False)
+    result = run_bench(load_bench(path), out=tmp_path / "out", progress=False, data_cache=tmp_path / "data")
     assert [(r["run"]["pair"], r["run"]["criterion"]) for r in result.runs] == [("swimmer-4link", "none")]  # once; none for the point mass
     table = (tmp_path / "out" / "TABLE.md").read_text()
     assert table.count("| swimmer-4link |") == 2  # in both criteria's tables
@@ -159,12 +173,12 @@ def test_a_failing_run_is_reported_and_the_others_kept(tmp_path, monkeypatch):
 
     monkeypatch.setattr(bench, "run_one", diverges_for_ecc)
     with pytest.raises(bench.BenchRunsFailed, match="pointmass-linear / ecc / unpaired, seed 0: RuntimeError: non-finite loss"):
-        run_bench(load_bench(path), out=tmp_path / "out", progress=False)
+        run_bench(load_bench(path), out=tmp_path / "out", progress=False, data_cache=tmp_path / "data")
     assert len(list((tmp_path / "out" / "runs").glob("*/run.json"))) == 1  # random's run was saved
     monkeypatch.setattr(bench, "run_one", real)
-    assert run_bench(load_bench(path), out=tmp_path / "out", progress=False).computed == 1  # only the failed one
+    assert run_bench(load_bench(path), out=tmp_path / "out", progress=False, data_cache=tmp_path / "data").computed == 1  # only the failed one
 
     saved = next((tmp_path / "out" / "runs").glob("*/run.json"))
     saved.write_text("{not json")
-    assert run_bench(load_bench(path), out=tmp_path / "out", progress=False).computed == 1
+    assert run_bench(load_bench(path), out=tmp_path / "out", progress=False, data_cache=tmp_path / "data").computed == 1
     assert saved.with_suffix(".json.corrupt").exists() and json.loads(saved.read_text())["returns"]

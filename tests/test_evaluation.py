@@ -100,3 +100,25 @@ def test_state_realism_ranks_the_true_maps_far_above_wrong_ones():
     swapped = realism(lambda y: lin.true_source_state(y)[..., [1, 0, 3, 2]])
     mirrored = realism(lambda y: lin.true_source_state(y) * np.array([1.0, -1.0, 1.0, -1.0]))
     assert right < 0.2 and swapped > 10 * right and mirrored > 10 * right, (right, swapped, mirrored)
+
+
+def test_realism_selection_keeps_the_checkpoint_with_the_most_realistic_rollouts():
+    """selection.criterion=realism: the transferred policy is run in the target (no reward read), every checkpoint
+    scored by state_realism against the source policy's own states, and the lowest kept."""
+    from morphtransfer.evaluation import state_realism, visited_states
+    from morphtransfer.maps import fit
+
+    config = tiny_config("selection.criterion=realism", "selection.realism_episodes=1")
+    with pytest.raises(ValueError, match="'realism' needs fit\\(policy"):
+        fit(SOURCE_ID, TARGET_ID, config=config, progress=False)
+    policy = PointMassController()
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=policy, progress=False)
+    selection = report.selection
+    assert selection["criterion"] == "realism" and selection["uses_target_reward"] is False
+    scores = [h["selection_score"] for h in report.history if "selection_score" in h]
+    assert len(scores) >= 2 and selection["best_realism"] == min(scores)
+    # the maps returned are the chosen checkpoint's: scored again, they give the best score
+    seed = config.eval.seed + 7919
+    own = visited_states(gym.make(SOURCE_ID), policy, episodes=1, seed=seed)
+    again = state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=1, seed=seed), own)
+    assert again == pytest.approx(selection["best_realism"], rel=1e-5)
