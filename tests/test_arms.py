@@ -124,6 +124,22 @@ def test_joint_velocity_command_is_tracked(envs, arm):
             assert np.abs(np.delete(speeds[peak], j)).max() < speeds[peak, j], (arm, j, direction, speeds[peak])
 
 
+def test_the_lean_controller_update_changes_no_trajectory(monkeypatch):
+    """Our controller reads only joint states at each substep; robosuite's full update gives the same steps."""
+    from robosuite.controllers.parts.controller import Controller
+
+    actions = np.random.default_rng(0).uniform(-1, 1, (30, 8)).astype(np.float32)
+
+    def rollout() -> np.ndarray:
+        env = gym.make("MorphTransfer/ReachJaco-v0")
+        env.reset(seed=4)
+        return np.array([env.step(a)[0] for a in actions])
+
+    lean = rollout()
+    monkeypatch.setattr(manipulation._robosuite()["controller"], "update", Controller.update)
+    np.testing.assert_array_equal(rollout(), lean)
+
+
 def test_unknown_arm_and_bad_action_are_refused(envs):
     with pytest.raises(ValueError, match="unknown arm 'Sawyer'"):
         manipulation.ReachEnv("Sawyer")

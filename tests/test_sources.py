@@ -88,3 +88,17 @@ def test_shipped_policies_reach_their_claimed_return_on_other_seeds(env_id):
     assert 77_777 > info["eval_seeds"][1]  # not the seeds of the results file
     tolerance = 3 * info["return_std"] + 0.05 * abs(info["return_mean"])
     assert abs(fresh["return_mean"] - info["return_mean"]) <= tolerance, (fresh["returns"], info["return_mean"])
+
+
+SHIPPED = [e for e in zoo.available() if e != "MorphTransfer/PointMass-v0"]
+
+
+@pytest.mark.parametrize("env_id", [e for e in SHIPPED if "success_rate" in zoo.policy_info(e)])
+def test_shipped_arm_policies_reach_their_claimed_success_rate_on_other_seeds(env_id):
+    from morphtransfer.evaluation import evaluate_in_env
+
+    info = zoo.policy_info(env_id)
+    fresh = evaluate_in_env(gym.make(env_id), zoo.load_policy(env_id), episodes=10, seed=55_555)
+    assert 55_555 > info["eval_seeds"][1]
+    # 10 episodes: within 0.3 of the claim (two binomial standard deviations at p = 0.5)
+    assert fresh["success_rate"] >= info["success_rate"] - 0.3, (fresh["success_rate"], info["success_rate"])
