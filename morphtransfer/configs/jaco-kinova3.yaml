@@ -1,10 +1,11 @@
 # jaco-kinova3: only what differs from the defaults of morphtransfer.config.TransferConfig
 # (the paper's and its public code's values).
 pair: jaco-kinova3
-# 200 random episodes (40k steps) a robot a seed, a fifth of the paper's 1000: robosuite
-# steps at ~150/s on one core, so 5 seeds x 2 robots take ~1.5 core-hours at this size.
+# 100 random episodes (20k steps) a robot a seed, a tenth of the paper's 1000: robosuite
+# steps at ~50-60/s on one core here (25 physics substeps per step, each with a Python
+# controller), so 5 seeds x 2 robots take ~1 core-hour at this size (the paper's: ~10).
 data:
-  episodes: 200
+  episodes: 100
 # Hand-made joint correspondence, used only by method ecc-prior. Both arms are 7-joint
 # Kinova designs with the same chain, read off their MuJoCo models at the start pose
 # (world joint axes; benchmarks/arm_kinematics.py): base yaw, shoulder pitch, arm roll,

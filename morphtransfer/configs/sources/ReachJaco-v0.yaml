@@ -13,7 +13,7 @@ action_noise_std: 0.1
 hyperparams:
   learning_rate: 0.0003
   batch_size: 256
-  buffer_size: 100000     # = total_steps: nothing is ever dropped
+  buffer_size: 100000     # >= total_steps: nothing is ever dropped
   learning_starts: 10000
   policy_kwargs:
     net_arch: [256, 256]

@@ -3,7 +3,7 @@
 # locomotion; robosuite steps at ~50/s beside TD3's updates, so the budget is kept small.
 env_id: MorphTransfer/ReachUR5e-v0
 algo: td3
-total_steps: 100000
+total_steps: 60000     # every one of 5 probe episodes succeeded at 60k steps (results/arms/README.md)
 seed: 0
 checkpoint_every: 10000
 eval_episodes: 10
@@ -13,7 +13,7 @@ action_noise_std: 0.1
 hyperparams:
   learning_rate: 0.0003
   batch_size: 256
-  buffer_size: 100000     # = total_steps: nothing is ever dropped
+  buffer_size: 100000     # >= total_steps: nothing is ever dropped
   learning_starts: 10000
   policy_kwargs:
     net_arch: [256, 256]
