@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
-# The arm pairs' transfers with the current best recipe (ecc-prior, preset public-code),
-# 5 seeds in one batched fit per pair; small result files are copied to results/arms/.
+# The arm pairs' transfers with the current best recipe (ecc-prior, preset public-code):
+# one random-action dataset a robot (data seed 0, the pair YAML's size), 5 seeds fitted
+# together on it (each its own initialisation and sampling), each evaluated on 10
+# episodes; small result files go to results/arms/<pair>-public-code-seeds0-4-shared-data/.
+# (Per-seed datasets, as the locomotion pairs', would cost 5x the collection: robosuite
+# steps at ~50/s a core here.)
 #   bash benchmarks/arm_transfers.sh [pair ...]     (default: both pairs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pairs=("$@")
 [ ${#pairs[@]} -gt 0 ] || pairs=(jaco-kinova3 ur5e-panda)
 for pair in "${pairs[@]}"; do
-    out=runs/arms/$pair-public-code-seeds0-4
-    /usr/bin/time -v morphtransfer transfer "$pair" --preset public-code --seeds 0-4 --out "$out" 2> "$out.time" | tee "$out.log"
-    dest=results/arms/$pair-public-code-seeds0-4
-    mkdir -p "$dest"
-    cp "$out/results.json" "$dest/"
-    for seed_dir in "$out"/seed*; do
-        mkdir -p "$dest/$(basename "$seed_dir")"
-        cp "$seed_dir"/{results.json,config.json,alignment.csv} "$dest/$(basename "$seed_dir")/"
+    name=$pair-public-code-seeds0-4-shared-data
+    out=runs/arms/$name
+    mkdir -p "$out"
+    start=$(date +%s)
+    morphtransfer collect "$pair" --out "$out/data"
+    morphtransfer fit "$pair" --preset public-code --data "$out/data" --seeds 0-4 --out "$out/model.pt" | tee "$out/fit.log"
+    for seed in 0 1 2 3 4; do
+        extra=(); [ "$seed" -eq 0 ] || extra=(--no-baselines)
+        morphtransfer evaluate "$pair" --model "$out/model-seed$seed.pt" --out "$out/seed$seed" "${extra[@]}"
     done
-    grep -E "Elapsed|Maximum resident" "$out.time" > "$dest/time.txt" || true
+    dest=results/arms/$name
+    mkdir -p "$dest"
+    for seed in 0 1 2 3 4; do
+        mkdir -p "$dest/seed$seed" && cp "$out/seed$seed"/{results.json,alignment.csv} "$dest/seed$seed/"
+    done
+    cp "$out/fit.log" "$dest/"
+    python3 benchmarks/summarize_arms.py "$dest" --pair "$pair" --seconds $(( $(date +%s) - start ))
 done

@@ -251,8 +251,9 @@ def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferCo
                                num_envs=e.num_envs, make_env=as_domain(pair.target_id, "target").env_factory())
     summary: dict[str, Any] = {"pair": pair.name, "method": config.method, "seed": config.seed, "transfer": result,
                                "selection": wrapper.selection}
+    success = f", success {result['success_rate']:.0%}" if "success_rate" in result else ""
     print(f"{pair.name} [{config.method}, seed {config.seed}] transferred return {result['return_mean']:.1f} +- "
-          f"{result['return_std']:.1f}; alignment error (L2) {result['alignment_l2_mean']:.3f}")
+          f"{result['return_std']:.1f}{success}; alignment error (L2) {result['alignment_l2_mean']:.3f}")
     if baselines:
         summary.update(baselines)
         oracle, random = baselines["oracle_in_source"]["return_mean"], baselines["random_policy_in_target"]["return_mean"]

@@ -166,10 +166,10 @@ def test_a_failing_run_is_reported_and_the_others_kept(tmp_path, monkeypatch):
                     .replace("criteria: [unpaired, target-return]", "criteria: [unpaired]"))
     real = bench.run_one
 
-    def diverges_for_ecc(run):
+    def diverges_for_ecc(run, data_dir=None):
         if run.method == "ecc":
             raise RuntimeError("non-finite loss")
-        return real(run)
+        return real(run, data_dir)
 
     monkeypatch.setattr(bench, "run_one", diverges_for_ecc)
     with pytest.raises(bench.BenchRunsFailed, match="pointmass-linear / ecc / unpaired, seed 0: RuntimeError: non-finite loss"):
