@@ -70,7 +70,7 @@ def test_a_mirrored_copy_flips_the_command_within_the_box():
 
 
 def test_signs_are_checked():
-    with pytest.raises(ValueError, match="1 or -1"):
+    with pytest.raises(ValueError, match=r"1, -1 or 0 \(no counterpart\)"):
         ActionPriorConfig(source_to_target=[0], target_to_source=[0], source_to_target_signs=[2])
     with pytest.raises(ValueError, match="2 entries for 1"):
         ActionPriorConfig(source_to_target=[0], target_to_source=[0], target_to_source_signs=[1, 1])
