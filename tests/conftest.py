@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import os
+
 import gymnasium as gym
 import pytest
 import torch
 
 from morphtransfer import CrossDomainTransferWrapper, collect
 from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
+
+if os.environ.get("PYTEST_XDIST_WORKER_COUNT"):
+    # pytest -n N: the workers share the cores, so each gets its share of torch threads
+    torch.set_num_threads(max(1, (os.cpu_count() or 1) // int(os.environ["PYTEST_XDIST_WORKER_COUNT"])))
 
 
 @pytest.fixture(scope="session")

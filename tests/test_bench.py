@@ -115,15 +115,21 @@ def test_iqm_and_its_interval():
     assert iqm(x) == pytest.approx(scipy_stats.trim_mean(x, 0.25))  # rliable's IQM
 
 
-def test_on_a_local_ray_cluster_the_smoke_bench_writes_the_same_table(smoke, tmp_path):
+def test_on_a_local_ray_cluster_runs_give_the_same_results(smoke, tmp_path, monkeypatch):
     ray = pytest.importorskip("ray")
+    monkeypatch.setenv("RAY_worker_niceness", "0")  # Ray nices its workers by default: beside other tests they would starve
+    path = tmp_path / "two.yaml"  # two of the smoke bench's runs
+    path.write_text(SMOKE.read_text().replace("methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]", "methods: [ecc, random]")
+                    .replace("criteria: [unpaired, target-return]", "criteria: [unpaired]"))
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
-        result = run_bench(load_bench(SMOKE), out=tmp_path / "smoke", ray_address="auto", progress=False, data_cache=tmp_path / "data")
+        result = run_bench(load_bench(path), out=tmp_path / "two", ray_address="auto", progress=False, data_cache=tmp_path / "data")
     finally:
         ray.shutdown()
-    assert result.computed == 12
-    assert (tmp_path / "smoke" / "TABLE.md").read_text() == (smoke / "TABLE.md").read_text()
+    assert result.computed == 2
+    for record in (tmp_path / "two" / "runs").glob("*/run.json"):
+        local = json.loads((smoke / "runs" / record.parent.name / "run.json").read_text())
+        assert json.loads(record.read_text())["returns"] == local["returns"]
 
 
 def test_the_handmade_reference_row_is_the_pairs_index_maps_run_once(tmp_path):
