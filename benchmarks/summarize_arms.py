@@ -29,12 +29,13 @@ def main() -> None:
     successes = [s["success_rate"] for s in per_seed if s["success_rate"] is not None]
     summary = {
         "pair": args.pair, "recipe": "ecc-prior, preset public-code, one dataset (data seed 0) shared by the seeds",
-        "episodes_per_seed": first.get("episodes"), "per_seed": per_seed,
+        "episodes_per_seed": first["transfer"]["episodes"], "eval_seed": first["transfer"]["seed"], "per_seed": per_seed,
         "return_mean_over_seeds": float(means.mean()), "return_std_over_seeds": float(means.std()),
         "success_rate_over_seeds": float(np.mean(successes)) if successes else None,
         "oracle_in_source": {k: first["oracle_in_source"][k] for k in ("return_mean", "return_std", "success_rate") if k in first["oracle_in_source"]},
         "random_policy_in_target": {k: first["random_policy_in_target"][k] for k in ("return_mean", "return_std", "success_rate")
                                     if k in first["random_policy_in_target"]},
+        "command": f"bash benchmarks/arm_transfers.sh {args.pair}", "std": "population std over the seeds' means (ddof 0)",
         "wall_seconds": args.seconds, "machine": {"platform": platform.platform(), "cpus": os.cpu_count()},
     }
     (args.folder / "summary.json").write_text(json.dumps(summary, indent=2))
