@@ -3,7 +3,7 @@
 # locomotion; robosuite steps at ~50/s beside TD3's updates, so the budget is kept small.
 env_id: MorphTransfer/ReachPanda-v0
 algo: td3
-total_steps: 100000
+total_steps: 60000     # the shipped upper bound: 60k steps, 7 of 10 successes (results/arms/README.md)
 seed: 0
 checkpoint_every: 10000
 eval_episodes: 10
