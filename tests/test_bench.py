@@ -14,6 +14,12 @@ from morphtransfer.cli import main
 SMOKE = Path(__file__).resolve().parent.parent / "benchmarks" / "smoke.yaml"
 
 
+def two_smoke_runs() -> str:
+    """The smoke bench cut to two of its runs: ecc and random, reward-free selection."""
+    return (SMOKE.read_text().replace("methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]", "methods: [ecc, random]")
+            .replace("criteria: [unpaired, target-return]", "criteria: [unpaired]"))
+
+
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "smoke"
@@ -119,8 +125,7 @@ def test_on_a_local_ray_cluster_runs_give_the_same_results(smoke, tmp_path, monk
     ray = pytest.importorskip("ray")
     monkeypatch.setenv("RAY_worker_niceness", "0")  # Ray nices its workers by default: beside other tests they would starve
     path = tmp_path / "two.yaml"  # two of the smoke bench's runs
-    path.write_text(SMOKE.read_text().replace("methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]", "methods: [ecc, random]")
-                    .replace("criteria: [unpaired, target-return]", "criteria: [unpaired]"))
+    path.write_text(two_smoke_runs())
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         result = run_bench(load_bench(path), out=tmp_path / "two", ray_address="auto", progress=False, data_cache=tmp_path / "data")
@@ -168,8 +173,7 @@ def test_a_failing_run_is_reported_and_the_others_kept(tmp_path, monkeypatch):
     import morphtransfer.bench as bench
 
     path = tmp_path / "b.yaml"
-    path.write_text(SMOKE.read_text().replace("methods: [ecc, ecc-nosym, ecc-prior, cyclegan, dcc, random]", "methods: [ecc, random]")
-                    .replace("criteria: [unpaired, target-return]", "criteria: [unpaired]"))
+    path.write_text(two_smoke_runs())
     real = bench.run_one
 
     def diverges_for_ecc(run, data_dir=None):
