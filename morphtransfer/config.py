@@ -108,6 +108,10 @@ def _check_range(where: str, value: float, low: float | None = None, high: float
 
 # --------------------------------------------------------------------------- sources
 
+#: SB3 algorithms ``train-source`` knows (``morphtransfer.sources.ALGORITHMS``), and those with a replay buffer.
+SOURCE_ALGORITHMS = ("td3", "sac", "ppo")
+OFF_POLICY_ALGORITHMS = ("td3", "sac")
+
 
 @dataclass
 class SourceConfig:
@@ -124,6 +128,11 @@ class SourceConfig:
         drop_coordinates: feed the policy the observation without ``obs[0:2]``,
             the agent's absolute 2D coordinates, which grow without bound.
         action_noise_std: std of Gaussian exploration noise (off-policy algorithms).
+        demonstrations: episodes of the env's scripted expert (its ``expert_action()``)
+            put in the replay buffer before learning, with ``action_noise_std`` of noise on
+            the expert's actions (off-policy algorithms; 0: none). Learning from a few
+            demonstrations in the buffer is how DDPG/TD3 are helped past exploration on
+            reaching tasks (Vecerik et al. 2017; Nair et al. 2018).
         hyperparams: keyword arguments passed to the SB3 algorithm's constructor.
     """
 
@@ -136,7 +145,19 @@ class SourceConfig:
     eval_seed: int = 10_000
     drop_coordinates: bool = True
     action_noise_std: float = 0.1
+    demonstrations: int = 0
     hyperparams: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        _check_choice("algo", self.algo.lower(), SOURCE_ALGORITHMS)
+        _check_range("total_steps", self.total_steps, 0)
+        _check_range("checkpoint_every", self.checkpoint_every, 0)
+        _check_range("eval_episodes", self.eval_episodes, 1)
+        _check_range("action_noise_std", self.action_noise_std, 0.0)
+        _check_range("demonstrations", self.demonstrations, 0)
+        if self.demonstrations and self.algo.lower() not in OFF_POLICY_ALGORITHMS:
+            raise ValueError(f"demonstrations go into a replay buffer: algo {self.algo!r} has none "
+                             f"(use one of {', '.join(OFF_POLICY_ALGORITHMS)})")
 
 
 def source_config_path(env_id: str) -> Path:

@@ -28,16 +28,19 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from tqdm.auto import tqdm
 
 import morphtransfer_envs  # noqa: F401  (registers the MorphTransfer/* IDs)
-from morphtransfer.config import SourceConfig, to_dict
+from morphtransfer.config import OFF_POLICY_ALGORITHMS, SourceConfig, to_dict
 from morphtransfer.evaluation import evaluate_in_env
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"td3": TD3, "sac": SAC, "ppo": PPO}
-OFF_POLICY = {"td3", "sac"}
+OFF_POLICY = set(OFF_POLICY_ALGORITHMS)
 
 CHECKPOINT = "checkpoint.zip"
 REPLAY_BUFFER = "replay_buffer.pkl"
 FINAL_POLICY = "policy.zip"
 RESULTS = "results.json"
+DEMONSTRATIONS = "demonstrations.json"
+#: First episode seed of the demonstrations: apart from training, evaluation (10_000) and probe seeds.
+DEMONSTRATION_SEED = 50_000
 
 
 class DropCoordinates(BaseFeaturesExtractor):
@@ -133,6 +136,9 @@ def build_model(config: SourceConfig, env: gym.Env) -> BaseAlgorithm:
     hyper = dict(config.hyperparams)
     policy_kwargs = dict(hyper.pop("policy_kwargs", {}) or {})
     if config.drop_coordinates:
+        if int(np.prod(env.observation_space.shape)) <= 2:
+            raise ValueError(f"{config.env_id}: drop_coordinates hides obs[0:2], which would leave nothing of its "
+                             f"{env.observation_space.shape} observation; set drop_coordinates: false")
         policy_kwargs["features_extractor_class"] = DropCoordinates
         if algo in OFF_POLICY:
             policy_kwargs.setdefault("share_features_extractor", False)
@@ -140,6 +146,44 @@ def build_model(config: SourceConfig, env: gym.Env) -> BaseAlgorithm:
         n = env.action_space.shape[0]
         hyper["action_noise"] = NormalActionNoise(np.zeros(n), config.action_noise_std * np.ones(n))
     return ALGORITHMS[algo]("MlpPolicy", env, seed=config.seed, policy_kwargs=policy_kwargs, verbose=0, **hyper)
+
+
+def add_demonstrations(model: BaseAlgorithm, env: gym.Env, episodes: int, noise_std: float, seed: int) -> dict[str, Any]:
+    """Put ``episodes`` episodes of ``env``'s scripted expert into ``model``'s replay buffer.
+
+    The expert is ``env.unwrapped.expert_action()``: an action from the simulator's
+    state (not the observation), so a policy learns from its outcome only. Gaussian noise
+    of std ``noise_std`` goes on each action, clipped to the action box, and the executed
+    action is what is stored, so every transition is one the env really made. Episode
+    ``i`` is seeded ``seed + i``. Returns the episodes' returns, lengths and successes.
+    """
+    expert = getattr(env.unwrapped, "expert_action", None)
+    if not callable(expert):
+        raise ValueError(f"{env.spec.id if env.spec else env}: demonstrations need an env with a scripted expert "
+                         "(an expert_action() method); this one has none")
+    buffer = model.replay_buffer
+    if buffer is None:
+        raise ValueError("demonstrations go into a replay buffer: this algorithm has none")
+    rng = np.random.default_rng(seed)
+    low, high = env.action_space.low, env.action_space.high
+    returns, lengths, successes = [], [], []
+    for i in range(episodes):
+        obs, info = env.reset(seed=seed + i)
+        total, steps, done = 0.0, 0, False
+        while not done:
+            action = np.asarray(expert(), dtype=np.float32)
+            action = np.clip(action + noise_std * rng.standard_normal(action.shape), low, high).astype(np.float32)
+            next_obs, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            # SB3's buffer bootstraps through time-limit ends: it reads this key where done is set
+            buffer.add(obs[None], next_obs[None], model.policy.scale_action(action)[None], np.array([reward]),
+                       np.array([done]), [{"TimeLimit.truncated": truncated and not terminated}])
+            obs, total, steps = next_obs, total + float(reward), steps + 1
+        returns.append(total)
+        lengths.append(steps)
+        successes.append(bool(info.get("is_success", False)))
+    return {"episodes": episodes, "seeds": [seed, seed + episodes - 1], "noise_std": noise_std,
+            "returns": returns, "episode_lengths": lengths, "successes": successes, "transitions": int(sum(lengths))}
 
 
 def train_source(
@@ -172,6 +216,12 @@ def train_source(
         print(f"resuming {config.env_id} from {checkpoint} at step {model.num_timesteps}")
     else:
         model = build_model(config, env)
+        if config.demonstrations:
+            # added once: a resumed run finds them in the saved buffer
+            demos = add_demonstrations(model, env, config.demonstrations, config.action_noise_std, seed=DEMONSTRATION_SEED)
+            (run_dir / DEMONSTRATIONS).write_text(json.dumps(demos, indent=2))
+            print(f"{config.env_id}: {demos['transitions']} demonstration steps in the replay buffer "
+                  f"({sum(demos['successes'])}/{config.demonstrations} expert episodes succeeded)")
     done_steps = model.num_timesteps
     remaining = max(config.total_steps - done_steps, 0)
     start = time.time()
@@ -200,6 +250,7 @@ def train_source(
         "returns": returns,
         "episode_lengths": lengths,
         **({"success_rate": evaluation["success_rate"]} if "success_rate" in evaluation else {}),
+        **({"demonstrations": json.loads((run_dir / DEMONSTRATIONS).read_text())} if config.demonstrations else {}),
         "wall_time_s": round(wall, 1),
         "machine": machine(),
         "versions": library_versions(),

@@ -52,6 +52,8 @@ SUCCESS_REWARD = 100.0
 REWARD_SCALE = 1.0 / 2.25
 #: Joint-velocity gain: robosuite 1.4's default; 1.5's default is 3.0.
 JOINT_VELOCITY_KP = 0.03
+#: Gain of the scripted reach (:meth:`ReachEnv.expert_action`), per second of distance.
+EXPERT_GAIN = 5.0
 #: robosuite task class name (robosuite registers every task class by name, globally).
 TASK_NAME = "MorphTransferReach"
 
@@ -231,6 +233,7 @@ class ReachEnv(gym.Env):
         low, high = self.sim_env.action_spec
         self.action_space = gym.spaces.Box(np.asarray(low, np.float32), np.asarray(high, np.float32), dtype=np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(int(offsets[-1]),), dtype=np.float32)
+        self._arm_dofs: list[int] | None = None
 
     def _flatten(self, obs: dict) -> np.ndarray:
         parts = []
@@ -245,6 +248,30 @@ class ReachEnv(gym.Env):
         d = self.sim_env.gripper_distance()
         eef = np.array(self.sim_env.sim.data.site_xpos[self.sim_env.robots[0].eef_site_id["right"]])
         return {"is_success": bool(d < SUCCESS_DISTANCE), "distance": d, "eef_pos": eef}
+
+    def expert_action(self, gain: float = EXPERT_GAIN) -> np.ndarray:
+        """A scripted reach from the simulator's state: resolved-rate control of the grip site.
+
+        The arm joints' velocities are the pseudo-inverse of the grip site's position
+        Jacobian times ``gain`` x (cube - grip site), clipped to the action box; the gripper
+        command is 0. It reaches the cube on every arm (``benchmarks/arm_reachability.py``).
+        It reads the Jacobian, which no policy sees: it serves as a check of the task and
+        as demonstrations (``SourceConfig.demonstrations``).
+        """
+        import mujoco
+
+        model, data = self.sim_env.sim.model._model, self.sim_env.sim.data._data
+        robot = self.sim_env.robots[0]
+        if self._arm_dofs is None:
+            self._arm_dofs = [int(model.jnt_dofadr[model.joint(name).id]) for name in robot.robot_joints]
+        jacp = np.zeros((3, model.nv))
+        mujoco.mj_jacSite(model, data, jacp, None, robot.eef_site_id["right"])
+        to_cube = np.asarray(self.sim_env.sim.data.body_xpos[self.sim_env.cube_body_id]) - data.site_xpos[robot.eef_site_id["right"]]
+        action = np.zeros(self.action_space.shape, dtype=np.float32)
+        velocities = np.linalg.pinv(jacp[:, self._arm_dofs]) @ (gain * to_cube)
+        action[: len(self._arm_dofs)] = np.clip(velocities, self.action_space.low[: len(self._arm_dofs)],
+                                                  self.action_space.high[: len(self._arm_dofs)])
+        return action
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)

@@ -101,6 +101,22 @@ def test_gripper_at_the_cube_succeeds_and_terminates(envs, arm):
 
 
 @pytest.mark.parametrize("arm", list(DIMS))
+def test_the_scripted_expert_reaches_the_cube(envs, arm):
+    env = envs[arm]
+    obs, _ = env.reset(seed=2)
+    start = float(np.linalg.norm(obs[env.unwrapped.layout["gripper_to_cube_pos"]]))
+    terminated = truncated = False
+    step = 0
+    while not (terminated or truncated):
+        action = env.unwrapped.expert_action()
+        assert env.action_space.contains(action) and action[-1] == 0.0  # the gripper is left alone
+        obs, reward, terminated, truncated, info = env.step(action)
+        step += 1
+    assert terminated and info["is_success"], (arm, step, info["distance"], start)
+    assert start > 2 * manipulation.SUCCESS_DISTANCE and step > 10  # a reach, not a start at the cube
+
+
+@pytest.mark.parametrize("arm", list(DIMS))
 def test_joint_velocity_command_is_tracked(envs, arm):
     """Full speed on one joint (0.5 rad/s after scaling), the others held, for 20 steps: that joint speeds up
     in the commanded direction (steadily over the first 10 steps), peaks within 40-140% of the command (kp 0.03

@@ -5,13 +5,14 @@ from __future__ import annotations
 import json
 
 import gymnasium as gym
+import numpy as np
 import pytest
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
 
 from morphtransfer import zoo
-from morphtransfer.config import load_source_config
-from morphtransfer.sources import CHECKPOINT, REPLAY_BUFFER, RESULTS, train_source
+from morphtransfer.config import SourceConfig, load_source_config
+from morphtransfer.sources import CHECKPOINT, DEMONSTRATIONS, REPLAY_BUFFER, RESULTS, add_demonstrations, build_model, train_source
 
 
 class Interrupt(BaseCallback):
@@ -54,6 +55,75 @@ def test_interrupted_training_resumes_from_checkpoint(tmp_path):
     assert saved["seed"] == 3 and saved["eval_seeds"][0] != 3
     assert {"torch", "stable_baselines3", "mujoco"} <= set(saved["versions"])
     assert saved["wall_time_s"] > 0 and saved["machine"]["cpu_count"] >= 1
+
+
+class LineReach(gym.Env):
+    """A point on a line that must come within 0.1 of 0, with a scripted expert that steps towards it."""
+
+    observation_space = gym.spaces.Box(-5.0, 5.0, shape=(1,), dtype=np.float32)
+    action_space = gym.spaces.Box(-0.5, 0.5, shape=(1,), dtype=np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.x = self.np_random.uniform(1.0, 2.0) * self.np_random.choice([-1.0, 1.0])
+        return np.array([self.x], np.float32), {}
+
+    def step(self, action):
+        self.x = float(np.clip(self.x + float(action[0]), -5.0, 5.0))
+        success = abs(self.x) < 0.1
+        return np.array([self.x], np.float32), 10.0 if success else -abs(self.x), success, False, {"is_success": success}
+
+    def expert_action(self):
+        return np.array([-np.clip(self.x, -0.5, 0.5)], np.float32)
+
+
+gym.register("MorphTransferTest/LineReach-v0", entry_point=LineReach, max_episode_steps=12)
+
+
+def test_demonstrations_hold_the_transitions_the_env_made():
+    env = gym.make("MorphTransferTest/LineReach-v0")
+    model = build_model(SourceConfig(env_id="MorphTransferTest/LineReach-v0", drop_coordinates=False, hyperparams={"buffer_size": 1000}), env)
+    demos = add_demonstrations(model, env, episodes=4, noise_std=0.05, seed=7)
+    buffer, n = model.replay_buffer, demos["transitions"]
+    assert buffer.size() == n == sum(demos["episode_lengths"]) and all(demos["successes"])
+    obs, next_obs = buffer.observations[:n, 0, 0], buffer.next_observations[:n, 0, 0]
+    actions = buffer.actions[:n, 0, 0] * 0.5  # the buffer holds actions scaled to [-1, 1]
+    assert np.allclose(next_obs, np.clip(obs + actions, -5, 5), atol=1e-6)  # each stored step is the env's
+    assert np.abs(actions).max() <= 0.5 and not np.allclose(actions, -np.clip(obs, -0.5, 0.5))  # noisy, clipped
+    rewards = np.where(np.abs(next_obs) < 0.1, 10.0, -np.abs(next_obs))
+    assert np.allclose(buffer.rewards[:n, 0], rewards, atol=1e-5)
+    ends = np.flatnonzero(buffer.dones[:n, 0])
+    assert len(ends) == 4 and ends[-1] == n - 1 and np.allclose(np.cumsum(demos["episode_lengths"]) - 1, ends)
+    assert np.allclose(np.sum(rewards[: ends[0] + 1]), demos["returns"][0], atol=1e-4)
+
+
+def test_demonstrations_are_added_once_and_survive_a_resume(tmp_path):
+    config = SourceConfig(env_id="MorphTransferTest/LineReach-v0", total_steps=150, checkpoint_every=0, eval_episodes=2, drop_coordinates=False,
+                          demonstrations=3, hyperparams={"learning_starts": 50, "batch_size": 16, "buffer_size": 2000,
+                                                         "policy_kwargs": {"net_arch": [16]}})
+    results = train_source(config, tmp_path, progress=False)
+    demos = json.loads((tmp_path / DEMONSTRATIONS).read_text())
+    assert results["demonstrations"] == demos and demos["episodes"] == 3
+    config.total_steps = 200
+    train_source(config, tmp_path, progress=False)  # resumes: the buffer has the demonstrations already
+    resumed = TD3.load(tmp_path / "policy.zip")
+    resumed.load_replay_buffer(tmp_path / REPLAY_BUFFER)
+    assert resumed.replay_buffer.size() == 200 + demos["transitions"]
+
+
+def test_demonstrations_are_refused_where_they_cannot_be_made(tmp_path):
+    with pytest.raises(ValueError, match="replay buffer"):
+        load_source_config("MorphTransfer/Swimmer-v0", algo="ppo", demonstrations=5)
+    with pytest.raises(ValueError, match="demonstrations"):
+        load_source_config("MorphTransfer/Swimmer-v0", demonstrations=-1)
+    with pytest.raises(ValueError, match="algo"):
+        load_source_config("MorphTransfer/Swimmer-v0", algo="dqn")
+    config = load_source_config("MorphTransfer/Swimmer-v0", demonstrations=5, total_steps=100)
+    with pytest.raises(ValueError, match="scripted expert"):
+        train_source(config, tmp_path, progress=False)
+    assert not (tmp_path / CHECKPOINT).exists()  # refused before any training
+    with pytest.raises(ValueError, match="drop_coordinates"):  # a 1-D observation has no coordinates to drop
+        build_model(SourceConfig(env_id="MorphTransferTest/LineReach-v0"), gym.make("MorphTransferTest/LineReach-v0"))
 
 
 def test_unknown_source_config_names_the_known_ones():
