@@ -248,10 +248,14 @@ def handmade_maps(pair_name: str, config: TransferConfig):
 
     A reference that needs a person who knows both robots, not a method.
     """
+    from types import SimpleNamespace
+
     import gymnasium as gym
+    import torch
 
     import morphtransfer_envs
     from morphtransfer.maps import FunctionMaps
+    from morphtransfer.methods import copy_actuators
 
     pair = morphtransfer_envs.get_pair(pair_name)
     if pair.handmade_state_index is None:
@@ -260,15 +264,14 @@ def handmade_maps(pair_name: str, config: TransferConfig):
     if not prior.given:
         raise ValueError(f"pair {pair.name!r}: the hand-made maps copy motors as action_prior says, and its config has none")
     source, target = gym.make(pair.source_id), gym.make(pair.target_id)
-    state, motors = np.asarray(pair.handmade_state_index), np.asarray(prior.source_to_target)
-    signs = np.asarray(prior.signs("source_to_target"), dtype=np.float32)
-    low, high = source.action_space.low[motors], source.action_space.high[motors]
-    t_low, t_high = target.action_space.low, target.action_space.high
+    state = np.asarray(pair.handmade_state_index)
+    motors = torch.as_tensor(prior.source_to_target)[None]
+    signs = torch.as_tensor(prior.signs("source_to_target"), dtype=torch.float32)[None]
+    boxes = [SimpleNamespace(low=torch.as_tensor(env.action_space.low), high=torch.as_tensor(env.action_space.high))
+             for env in (source, target)]
 
     def copy_motors(x: np.ndarray, a: np.ndarray) -> np.ndarray:
-        unit = (a[..., motors] - low) / (high - low)  # each copied command, rescaled between the boxes, flipped where mirrored
-        unit = np.where(signs < 0, 1.0 - unit, np.where(signs == 0, 0.5, unit))  # 0: no counterpart, the box's centre
-        return (t_low + unit * (t_high - t_low)).astype(np.float32)
+        return copy_actuators(torch.as_tensor(a, dtype=torch.float32), motors, signs, *boxes).numpy()
 
     return FunctionMaps((source.observation_space, source.action_space), (target.observation_space, target.action_space),
                         lambda y: y[..., state], copy_motors)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
@@ -93,12 +94,12 @@ class TransferModel(nn.Module):
     def prior_target_action(self, a: torch.Tensor) -> torch.Tensor:
         """H0(a): each target actuator copies its source actuator, rescaled between the boxes (mirrored where its sign is -1,
         the box's centre where it is 0)."""
-        return _copy_actuators(a, self._prior_u_index, self._prior_u_sign, self.inv_X, self.inv_Y)
+        return copy_actuators(a, self._prior_u_index, self._prior_u_sign, self.inv_X, self.inv_Y)
 
     def prior_source_action(self, u: torch.Tensor) -> torch.Tensor:
         """P0(u): each source actuator copies its target actuator, rescaled between the boxes (mirrored where its sign is -1,
         the box's centre where it is 0)."""
-        return _copy_actuators(u, self._prior_a_index, self._prior_a_sign, self.inv_Y, self.inv_X)
+        return copy_actuators(u, self._prior_a_index, self._prior_a_sign, self.inv_Y, self.inv_X)
 
     def state_map_parameters(self) -> list[nn.Parameter]:
         """Parameters of the state maps F and G."""
@@ -114,13 +115,15 @@ class TransferModel(nn.Module):
         return [p for d in (self.D_X, self.D_Y, self.D_A, self.D_U) if d is not None for p in d.parameters()]
 
 
-def _copy_actuators(action: torch.Tensor, index: torch.Tensor, sign: torch.Tensor, from_box: nn.Module, to_box: nn.Module) -> torch.Tensor:
+def copy_actuators(action: torch.Tensor, index: torch.Tensor, sign: torch.Tensor, from_box: Any, to_box: Any) -> torch.Tensor:
     """``out_i = action[index_i]`` mapped from ``from_box``'s action box to ``to_box``'s, flipped where ``sign_i`` is -1
     and the centre of ``to_box`` where it is 0.
 
     ``index``/``sign`` are ``[members, dims]``: member k's rows of ``action``
     (``[members, batch, dim]``; ``[batch, dim]`` for one member) use row k. The boxes are
-    those of the domains' inverse models (their ``low``/``high`` buffers).
+    those of the domains' inverse models (their ``low``/``high`` buffers), or any object
+    with ``low``/``high`` tensors: the hand-made maps of ``bench.handmade_maps`` use the
+    action spaces'.
     """
     if action.dim() == 2 or len(index) == 1:
         index, sign = index[0], sign[0]
