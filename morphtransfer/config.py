@@ -133,6 +133,11 @@ class SourceConfig:
             the expert's actions (off-policy algorithms; 0: none). Learning from a few
             demonstrations in the buffer is how DDPG/TD3 are helped past exploration on
             reaching tasks (Vecerik et al. 2017; Nair et al. 2018).
+        imitation_rounds: DAgger rounds (``morphtransfer.sources.imitate``) that fit the
+            actor to the scripted expert before RL: the first on the demonstrations, each
+            later one on the actor's own ``demonstrations`` episodes labelled by the expert
+            (TD3; 0: none). With ``total_steps: 0`` the policy is the imitation alone.
+        imitation_steps: gradient steps of the actor's regression in each round.
         hyperparams: keyword arguments passed to the SB3 algorithm's constructor.
     """
 
@@ -146,6 +151,8 @@ class SourceConfig:
     drop_coordinates: bool = True
     action_noise_std: float = 0.1
     demonstrations: int = 0
+    imitation_rounds: int = 0
+    imitation_steps: int = 2000
     hyperparams: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -155,9 +162,14 @@ class SourceConfig:
         _check_range("eval_episodes", self.eval_episodes, 1)
         _check_range("action_noise_std", self.action_noise_std, 0.0)
         _check_range("demonstrations", self.demonstrations, 0)
+        _check_range("imitation_rounds", self.imitation_rounds, 0)
+        _check_range("imitation_steps", self.imitation_steps, 1)
         if self.demonstrations and self.algo.lower() not in OFF_POLICY_ALGORITHMS:
             raise ValueError(f"demonstrations go into a replay buffer: algo {self.algo!r} has none "
                              f"(use one of {', '.join(OFF_POLICY_ALGORITHMS)})")
+        if self.imitation_rounds and (self.algo.lower() != "td3" or not self.demonstrations):
+            raise ValueError(f"imitation_rounds fits TD3's deterministic actor to demonstrations: it needs algo td3 "
+                             f"and demonstrations > 0 (got algo {self.algo!r}, demonstrations {self.demonstrations})")
 
 
 def source_config_path(env_id: str) -> Path:

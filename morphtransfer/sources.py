@@ -148,30 +148,42 @@ def build_model(config: SourceConfig, env: gym.Env) -> BaseAlgorithm:
     return ALGORITHMS[algo]("MlpPolicy", env, seed=config.seed, policy_kwargs=policy_kwargs, verbose=0, **hyper)
 
 
-def add_demonstrations(model: BaseAlgorithm, env: gym.Env, episodes: int, noise_std: float, seed: int) -> dict[str, Any]:
-    """Put ``episodes`` episodes of ``env``'s scripted expert into ``model``'s replay buffer.
-
-    The expert is ``env.unwrapped.expert_action()``: an action from the simulator's
-    state (not the observation), so a policy learns from its outcome only. Gaussian noise
-    of std ``noise_std`` goes on each action, clipped to the action box, and the executed
-    action is what is stored, so every transition is one the env really made. Episode
-    ``i`` is seeded ``seed + i``. Returns the episodes' returns, lengths and successes.
-    """
+def _expert(env: gym.Env):
     expert = getattr(env.unwrapped, "expert_action", None)
     if not callable(expert):
         raise ValueError(f"{env.spec.id if env.spec else env}: demonstrations need an env with a scripted expert "
                          "(an expert_action() method); this one has none")
+    return expert
+
+
+def run_episodes(model: BaseAlgorithm, env: gym.Env, episodes: int, seed: int, noise_std: float = 0.0,
+                 student: bool = False) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
+    """Run episodes of the env's scripted expert (or of ``model``, ``student=True``) into the replay buffer.
+
+    The expert is ``env.unwrapped.expert_action()``: an action from the simulator's state
+    (not the observation). Gaussian noise of std ``noise_std`` goes on each executed
+    action, clipped to the action box, and the executed action is what is stored, so every
+    transition is one the env really made. Episode ``i`` is seeded ``seed + i``.
+
+    Returns the episodes' returns, lengths and successes; every visited observation; and
+    the expert's noise-free action there, scaled to [-1, 1] as the policy outputs it (the
+    labels of imitation).
+    """
+    expert = _expert(env)
     buffer = model.replay_buffer
     if buffer is None:
         raise ValueError("demonstrations go into a replay buffer: this algorithm has none")
     rng = np.random.default_rng(seed)
     low, high = env.action_space.low, env.action_space.high
-    returns, lengths, successes = [], [], []
+    returns, lengths, successes, states, labels = [], [], [], [], []
     for i in range(episodes):
         obs, info = env.reset(seed=seed + i)
         total, steps, done = 0.0, 0, False
         while not done:
-            action = np.asarray(expert(), dtype=np.float32)
+            label = np.clip(np.asarray(expert(), dtype=np.float32), low, high)
+            states.append(obs)
+            labels.append(model.policy.scale_action(label))
+            action = model.predict(obs, deterministic=True)[0] if student else label
             action = np.clip(action + noise_std * rng.standard_normal(action.shape), low, high).astype(np.float32)
             next_obs, reward, terminated, truncated, info = env.step(action)
             done = terminated or truncated
@@ -182,8 +194,61 @@ def add_demonstrations(model: BaseAlgorithm, env: gym.Env, episodes: int, noise_
         returns.append(total)
         lengths.append(steps)
         successes.append(bool(info.get("is_success", False)))
-    return {"episodes": episodes, "seeds": [seed, seed + episodes - 1], "noise_std": noise_std,
-            "returns": returns, "episode_lengths": lengths, "successes": successes, "transitions": int(sum(lengths))}
+    summary = {"episodes": episodes, "seeds": [seed, seed + episodes - 1], "noise_std": noise_std,
+               "returns": returns, "episode_lengths": lengths, "successes": successes, "transitions": int(sum(lengths))}
+    return summary, np.asarray(states, dtype=np.float32), np.asarray(labels, dtype=np.float32)
+
+
+def add_demonstrations(model: BaseAlgorithm, env: gym.Env, episodes: int, noise_std: float, seed: int) -> dict[str, Any]:
+    """Put ``episodes`` episodes of ``env``'s scripted expert into ``model``'s replay buffer (see :func:`run_episodes`)."""
+    return run_episodes(model, env, episodes, seed, noise_std)[0]
+
+
+def fit_actor(model: BaseAlgorithm, states: np.ndarray, labels: np.ndarray, steps: int, batch_size: int = 256,
+              lr: float = 1e-3, seed: int = 0) -> float:
+    """Regress ``model``'s deterministic actor onto ``labels`` (actions in [-1, 1]); returns the last batch's MSE.
+
+    The target actor is set to the result, so TD3 training that follows starts from it.
+    """
+    actor = model.actor
+    optimizer = th.optim.Adam(actor.parameters(), lr=lr)
+    obs, target = th.as_tensor(states, device=model.device), th.as_tensor(labels, device=model.device)
+    generator = th.Generator().manual_seed(seed)
+    loss = th.zeros(())
+    actor.set_training_mode(True)
+    for _ in range(steps):
+        batch = th.randint(len(obs), (min(batch_size, len(obs)),), generator=generator)
+        loss = th.nn.functional.mse_loss(actor(obs[batch]), target[batch])
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+    actor.set_training_mode(False)
+    model.actor_target.load_state_dict(actor.state_dict())
+    return float(loss.detach())
+
+
+def imitate(model: BaseAlgorithm, env: gym.Env, config: SourceConfig, seed: int) -> dict[str, Any]:
+    """DAgger (Ross et al. 2011) on the env's scripted expert, before any RL step.
+
+    Round 1 fits the actor to the expert's own episodes (``config.demonstrations`` of
+    them, with the exploration noise); each later round runs the actor itself for as many
+    episodes, labels every state it visits with the expert's action there, and refits on
+    all labels so far. Every transition goes into the replay buffer. Returns each round's
+    episodes (whose were they, returns, successes) and final loss.
+    """
+    states, labels, rounds = [], [], []
+    for r in range(config.imitation_rounds):
+        summary, s, a = run_episodes(model, env, config.demonstrations, seed + r * config.demonstrations,
+                                     noise_std=config.action_noise_std if r == 0 else 0.0, student=r > 0)
+        states.append(s)
+        labels.append(a)
+        loss = fit_actor(model, np.concatenate(states), np.concatenate(labels), config.imitation_steps, seed=config.seed + r)
+        rounds.append({"round": r + 1, "episodes_of": "student" if r else "expert", **summary, "labels": int(sum(map(len, states))),
+                       "loss": loss})
+        tqdm.write(f"imitation round {r + 1}/{config.imitation_rounds}: {'student' if r else 'expert'} episodes "
+                   f"{sum(summary['successes'])}/{config.demonstrations} successes, return {np.mean(summary['returns']):.1f}; "
+                   f"actor MSE {loss:.4f} on {rounds[-1]['labels']} labels")
+    return {"rounds": rounds, "steps_per_round": config.imitation_steps}
 
 
 def train_source(
@@ -216,17 +281,24 @@ def train_source(
         print(f"resuming {config.env_id} from {checkpoint} at step {model.num_timesteps}")
     else:
         model = build_model(config, env)
+        # added once: a resumed run finds them in the saved buffer and the saved actor
         if config.demonstrations:
-            # added once: a resumed run finds them in the saved buffer
-            demos = add_demonstrations(model, env, config.demonstrations, config.action_noise_std, seed=DEMONSTRATION_SEED)
+            before = time.time()
+            if config.imitation_rounds:
+                demos = imitate(model, env, config, seed=DEMONSTRATION_SEED)
+            else:
+                demos = add_demonstrations(model, env, config.demonstrations, config.action_noise_std, seed=DEMONSTRATION_SEED)
+                print(f"{config.env_id}: {demos['transitions']} demonstration steps in the replay buffer "
+                      f"({sum(demos['successes'])}/{config.demonstrations} expert episodes succeeded)")
             (run_dir / DEMONSTRATIONS).write_text(json.dumps(demos, indent=2))
-            print(f"{config.env_id}: {demos['transitions']} demonstration steps in the replay buffer "
-                  f"({sum(demos['successes'])}/{config.demonstrations} expert episodes succeeded)")
+            wall_before = time.time() - before  # counted as training time
+            save_checkpoint(model, run_dir)
+            (run_dir / "wall_time.json").write_text(json.dumps({"seconds": wall_before, "steps": 0}))
     done_steps = model.num_timesteps
     remaining = max(config.total_steps - done_steps, 0)
     start = time.time()
     all_callbacks: list[BaseCallback] = [Checkpointer(run_dir, config.checkpoint_every, wall_before), *(callbacks or [])]
-    if progress:
+    if progress and remaining:
         all_callbacks.append(ProgressBar(config.total_steps, initial=done_steps))
     if remaining:
         model.learn(total_timesteps=remaining, callback=all_callbacks, reset_num_timesteps=False)

@@ -111,6 +111,31 @@ def test_demonstrations_are_added_once_and_survive_a_resume(tmp_path):
     assert resumed.replay_buffer.size() == 200 + demos["transitions"]
 
 
+def test_imitation_alone_learns_the_scripted_expert(tmp_path):
+    config = SourceConfig(env_id="MorphTransferTest/LineReach-v0", total_steps=0, eval_episodes=10, drop_coordinates=False,
+                          demonstrations=5, imitation_rounds=3, imitation_steps=400,
+                          hyperparams={"buffer_size": 2000, "policy_kwargs": {"net_arch": [32, 32]}})
+    results = train_source(config, tmp_path, progress=False)
+    rounds = results["demonstrations"]["rounds"]
+    assert [r["episodes_of"] for r in rounds] == ["expert", "student", "student"]
+    assert rounds[-1]["labels"] == sum(r["transitions"] for r in rounds)  # every visited state is labelled, all kept
+    assert results["steps"] == 0 and results["success_rate"] == 1.0  # the imitation alone reaches, on other seeds
+    assert results["wall_time_s"] > 0  # the imitation's time is the training time
+    policy = TD3.load(tmp_path / "policy.zip")
+    x = np.linspace(-2, 2, 9, dtype=np.float32)[:, None]
+    assert np.abs(policy.predict(x, deterministic=True)[0] - (-np.clip(x, -0.5, 0.5))).max() < 0.1  # it is the expert's map
+
+
+def test_imitation_labels_are_the_experts_noise_free_actions():
+    from morphtransfer.sources import run_episodes
+
+    env = gym.make("MorphTransferTest/LineReach-v0")
+    model = build_model(SourceConfig(env_id="MorphTransferTest/LineReach-v0", drop_coordinates=False, hyperparams={"buffer_size": 500}), env)
+    summary, states, labels = run_episodes(model, env, episodes=2, seed=3, noise_std=0.2)
+    assert len(states) == len(labels) == summary["transitions"] == model.replay_buffer.size()
+    assert np.allclose(labels[:, 0], -np.clip(states[:, 0], -0.5, 0.5) / 0.5, atol=1e-6)  # scaled to [-1, 1]
+
+
 def test_demonstrations_are_refused_where_they_cannot_be_made(tmp_path):
     with pytest.raises(ValueError, match="replay buffer"):
         load_source_config("MorphTransfer/Swimmer-v0", algo="ppo", demonstrations=5)
@@ -118,6 +143,10 @@ def test_demonstrations_are_refused_where_they_cannot_be_made(tmp_path):
         load_source_config("MorphTransfer/Swimmer-v0", demonstrations=-1)
     with pytest.raises(ValueError, match="algo"):
         load_source_config("MorphTransfer/Swimmer-v0", algo="dqn")
+    with pytest.raises(ValueError, match="imitation_rounds"):
+        load_source_config("MorphTransfer/Swimmer-v0", imitation_rounds=2)  # nothing to imitate
+    with pytest.raises(ValueError, match="imitation_rounds"):
+        load_source_config("MorphTransfer/Swimmer-v0", algo="sac", demonstrations=3, imitation_rounds=2)
     config = load_source_config("MorphTransfer/Swimmer-v0", demonstrations=5, total_steps=100)
     with pytest.raises(ValueError, match="scripted expert"):
         train_source(config, tmp_path, progress=False)
@@ -145,7 +174,8 @@ def test_shipped_policies_load_with_plain_td3_and_act(env_id):
     obs, _ = env.reset(seed=123)
     action, _ = model.predict(obs, deterministic=True)
     assert env.action_space.contains(action)
-    assert info["env_id"] == env_id and info["steps"] > 0
+    assert info["env_id"] == env_id
+    assert info["steps"] > 0 or info["demonstrations"]["rounds"]  # trained by RL, or by imitation alone
 
 
 @pytest.mark.parametrize("env_id", [e for e in zoo.available() if e != "MorphTransfer/PointMass-v0"])
