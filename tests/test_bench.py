@@ -192,3 +192,12 @@ def test_a_failing_run_is_reported_and_the_others_kept(tmp_path, monkeypatch):
     saved.write_text("{not json")
     assert run_bench(load_bench(path), out=tmp_path / "out", progress=False, data_cache=tmp_path / "data").computed == 1
     assert saved.with_suffix(".json.corrupt").exists() and json.loads(saved.read_text())["returns"]
+
+
+@pytest.mark.parametrize("path", sorted(SMOKE.parent.glob("*.yaml")), ids=lambda p: p.name)
+def test_every_committed_bench_file_loads_with_every_run_configured(path):
+    spec = load_bench(path)  # builds (and so validates) every run's config
+    runs = spec.runs()
+    assert {r.pair for r in runs} == set(spec.pairs) and {r.seed for r in runs} <= set(spec.seeds)
+    if path.name == "arms.yaml":  # Table I's manipulation rows: both arm pairs, every method of the one loop
+        assert set(spec.pairs) == {"jaco-kinova3", "ur5e-panda"} and len(runs) == 2 * 5 * len(spec.methods)
