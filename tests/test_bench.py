@@ -201,3 +201,17 @@ def test_every_committed_bench_file_loads_with_every_run_configured(path):
     assert {r.pair for r in runs} == set(spec.pairs) and {r.seed for r in runs} <= set(spec.seeds)
     if path.name == "arms.yaml":  # Table I's manipulation rows: both arm pairs, every method of the one loop
         assert set(spec.pairs) == {"jaco-kinova3", "ur5e-panda"} and len(runs) == 2 * 5 * len(spec.methods)
+
+
+def test_the_selection_studys_rank_correlation_is_spearmans():
+    import sys
+
+    scipy_stats = pytest.importorskip("scipy.stats")
+    sys.path.insert(0, str(SMOKE.parent))
+    from selection_study import spearman  # the script that wrote results/selection/seeds.md
+
+    assert spearman([0.9, 1.6, 1.1, 4.9, 1.7], [1429.5, 336.4, 1382.2, -198.9, 139.5]) == pytest.approx(-1.0)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        a, b = rng.integers(0, 4, 7).astype(float), rng.normal(size=7)  # with ties
+        assert spearman(a, b) == pytest.approx(scipy_stats.spearmanr(a, b).statistic)
