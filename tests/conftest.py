@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import gymnasium as gym
 import pytest
@@ -15,17 +14,6 @@ from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
 if os.environ.get("PYTEST_XDIST_WORKER_COUNT"):
     # pytest -n N: the workers share the cores, so each gets its share of torch threads
     torch.set_num_threads(max(1, (os.cpu_count() or 1) // int(os.environ["PYTEST_XDIST_WORKER_COUNT"])))
-
-
-#: The longest test files (pytest --durations, 2 cores), run first: with ``-n 2 --dist loadfile``
-#: the workers take files in collection order, and a long file collected last runs alone at the end.
-SLOWEST_FIRST = ("test_user_pair.py", "test_pairing.py", "test_synthetic.py", "test_members.py", "test_perf.py",
-                 "test_arms.py", "test_sources.py", "test_bench.py")
-
-
-def pytest_collection_modifyitems(config, items):
-    rank = {name: i for i, name in enumerate(SLOWEST_FIRST)}
-    items.sort(key=lambda item: rank.get(Path(str(item.fspath)).name, len(rank)))  # stable: a file's own order is kept
 
 
 @pytest.fixture(scope="session")
