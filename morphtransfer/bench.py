@@ -113,9 +113,12 @@ class Run:
         import morphtransfer_envs
 
         pair = morphtransfer_envs.get_pair(self.pair)
-        config = to_dict(self.config())
-        if self.criterion != "realism":  # settings only the realism criterion reads do not decide other runs
+        full = self.config()
+        config = to_dict(full)
+        if "realism" not in full.selection.scored:  # settings only the realism criterion reads do not decide other runs
             config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
+        if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
+            del config["selection"]["record"]
         ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": config,
                  "criterion": self.criterion}  # the config holds the method
         if self.method == HANDMADE:  # only the maps and the evaluation decide it

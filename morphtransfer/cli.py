@@ -207,9 +207,14 @@ def cmd_fit(args: argparse.Namespace) -> int:
         data = [(source, target)] * len(configs)  # one dataset, every seed's own initialisation and sampling
     else:
         data = [_collect(pair, c, out.parent / ("data" if seeds is None else f"data-seed{c.seed}")) for c in configs]
-    policy = _policy(pair, args) if config.selection.criterion in ROLLOUT_CRITERIA else None
+    policy = _policy(pair, args) if _rolls_out(config) else None
     _fit_members(pair, configs, data, outs, policy)
     return 0
+
+
+def _rolls_out(config: TransferConfig) -> bool:
+    """Whether the fit runs the source policy (a selection criterion, chosen or recorded, rolls it out)."""
+    return any(c in ROLLOUT_CRITERIA for c in config.selection.scored)
 
 
 def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], data: list, outs: list[Path], policy=None):
@@ -259,8 +264,9 @@ def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferCo
         oracle, random = baselines["oracle_in_source"]["return_mean"], baselines["random_policy_in_target"]["return_mean"]
         share = (result["return_mean"] - random) / (oracle - random) if oracle != random else float("nan")
         summary["share_of_random_to_oracle_gap"] = share
+        of_oracle = f" ({result['return_mean'] / oracle:.0%} of the oracle's return)" if oracle > 0 else ""
         print(f"  oracle (source policy in source) {oracle:.1f}; random policy in target {random:.1f}; "
-              f"transfer closes {share:.0%} of the random-to-oracle gap")
+              f"transfer closes {share:.0%} of the random-to-oracle gap{of_oracle}")
     summary.update(extra or {})
     _write_json(out_dir / "results.json", summary)
     _write_alignment_csv(out_dir / "alignment.csv", result)
@@ -301,12 +307,13 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     policy = _policy(pair, args)
     data = [_collect(pair, c, folder / "data") for c, folder in zip(configs, folders)]
     members, fit_seconds = _fit_members(pair, configs, data, [f / "model.pt" for f in folders],
-                                        policy if config.selection.criterion in ROLLOUT_CRITERIA else None)
+                                        policy if _rolls_out(config) else None)
     baselines = _baselines(pair, policy, config)
     summaries = []
     for (maps, report), folder in zip(members, folders):
         wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), maps)
-        extra = {"fit_seconds": round(fit_seconds, 1), "seeds_fitted_together": len(members), "throughput": report.throughput}
+        extra = {"fit_seconds": round(fit_seconds, 1), "seeds_fitted_together": len(members), "throughput": report.throughput,
+                 "checkpoints": [h for h in report.history if "selection_score" in h]}
         if report.action_prior:
             extra["action_prior"] = report.action_prior
         summaries.append(_evaluate(pair, wrapper, policy, maps.config, folder, baselines, extra))

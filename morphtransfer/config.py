@@ -372,15 +372,30 @@ class SelectionConfig:
     coordinates, which drift with the distance travelled); ``"target-return"`` (return
     of the transferred source policy in the target env: the public code's behaviour,
     an oracle that uses target rewards, reported as such); or ``"last"``.
+
+    ``record``: further criteria scored at every checkpoint beside ``criterion`` and kept
+    in the fit report's history (``scores``), choosing nothing: for studying how well a
+    reward-free score predicts the target return over checkpoints. Recording
+    ``"target-return"`` reads target rewards, but only into the report.
     """
 
     criterion: str = "unpaired"
     target_return_episodes: int = 3
     realism_episodes: int = 2
     realism_drop: list[int] = field(default_factory=list)
+    record: list[str] = field(default_factory=list)
+
+    @property
+    def scored(self) -> list[str]:
+        """Every criterion computed at a checkpoint: the one that chooses, then those only recorded."""
+        return [self.criterion, *(c for c in self.record if c != self.criterion)]
 
     def __post_init__(self) -> None:
         _check_choice("selection.criterion", self.criterion, SELECTION_CRITERIA)
+        for c in self.record:
+            _check_choice("selection.record", c, tuple(x for x in SELECTION_CRITERIA if x != "last"))
+        if len(set(self.record)) != len(self.record):
+            raise ValueError(f"selection.record lists a criterion twice: {self.record}")
         _check_range("selection.target_return_episodes", self.target_return_episodes, 1)
         _check_range("selection.realism_episodes", self.realism_episodes, 1)
         for i in self.realism_drop:

@@ -24,7 +24,15 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from morphtransfer.config import ActionPriorConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict, transfer_config_from_dict
+from morphtransfer.config import (
+    ROLLOUT_CRITERIA,
+    ActionPriorConfig,
+    TransferConfig,
+    dataset_seeds,
+    load_transfer_config,
+    to_dict,
+    transfer_config_from_dict,
+)
 from morphtransfer.data import DatasetError, Normalizer, Transitions, box_dict, box_from_dict, check_dims
 from morphtransfer.domains import Domain, DomainLike, as_domain
 from morphtransfer.methods import Method, TransferModel, get_method
@@ -340,15 +348,21 @@ def fit_members(
     seeds = [c.seed for c in configs]
     sources, targets = _per_member(source, "source", len(configs)), _per_member(target, "target", len(configs))
     src, tgt = sources[0], targets[0]
-    priors = _with_action_priors(configs, src, tgt, policy, progress)
-    configs = [c for c, _ in priors]
+    priors = _with_action_priors(configs, src, tgt, policy, progress, device)
+    configs = [c for c, _, _ in priors]
+    if len(configs) == 1 and init is None and priors[0][2] is not None:
+        # discovery already fitted this very config (same seed, data and prior) as one of its candidates
+        maps, report = priors[0][2]
+        report.action_prior = dict(priors[0][1])
+        return [(maps, report)]
     base = configs[0]
-    scoring_env = None
-    if base.selection.criterion in ("target-return", "realism"):
+    scoring_env = source_env = None
+    rollout_criteria = [c for c in base.selection.scored if c in ROLLOUT_CRITERIA]
+    if rollout_criteria:
         if policy is None:
-            raise ValueError(f"selection criterion {base.selection.criterion!r} needs fit(policy=...)")
+            raise ValueError(f"selection criterion {rollout_criteria[0]!r} needs fit(policy=...)")
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
-        source_env = src.make_env("source") if base.selection.criterion == "realism" else None
+        source_env = src.make_env("source") if "realism" in rollout_criteria else None
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:
         if len(seeds) != 1:
@@ -383,76 +397,92 @@ def fit_members(
         return TransferMaps(member, configs[k], *spaces, data[k][0].normalizer, data[k][1].normalizer, names=(src.name, tgt.name))
 
     splits = [(s.split(d.holdout_fraction, seed=c.seed), t.split(d.holdout_fraction, seed=c.seed + 1)) for (s, t), c in zip(data, configs)]
-    target_return = None
-    if base.selection.criterion == "target-return":
-        from morphtransfer.evaluation import evaluate_transfer
-        from morphtransfer.wrapper import CrossDomainTransferWrapper
-
-        episodes = base.selection.target_return_episodes
-        make_env = tgt.env_factory()
-
-        def target_return(k: int, member: TransferModel) -> float:
-            scored = CrossDomainTransferWrapper(scoring_env, maps_of(k, member))  # the maps being trained, seen by the policy
-            return evaluate_transfer(scored, policy, episodes=episodes, seed=base.eval.seed + 7919, progress=False,
-                                     num_envs=base.eval.num_envs if make_env else 1, make_env=make_env)["return_mean"]
-
     def members() -> list[TransferMaps]:
         return [maps_of(k, model if len(seeds) == 1 else model.member(k)) for k in range(len(seeds))]
 
-    realism = None
-    if base.selection.criterion == "realism":
-        from morphtransfer.evaluation import state_realism, visited_states
-        from morphtransfer.wrapper import CrossDomainTransferWrapper
-
-        sel = base.selection
-        rollout_seed = base.eval.seed + 7919  # not the evaluation's episodes
-        # the source policy's own states, once: what translated states should look like
-        source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=rollout_seed)
-
-        def realism(k: int, member: TransferModel) -> float:
-            scored = CrossDomainTransferWrapper(scoring_env, maps_of(k, member))  # no reward is read
-            translated = visited_states(scored, policy, episodes=sel.realism_episodes, seed=rollout_seed)
-            return state_realism(translated, source_states, drop=sel.realism_drop or None)
-
+    scorers = _rollout_scorers(rollout_criteria, base, policy, scoring_env, source_env, tgt, maps_of)
     try:
         reports = fit_maps(model, get_method(base.method), configs, [s[0][0] for s in splits], [s[1][0] for s in splits],
-                           [s[0][1] for s in splits], [s[1][1] for s in splits], target_return=target_return, realism=realism,
-                           progress=progress)
+                           [s[0][1] for s in splits], [s[1][1] for s in splits], scorers=scorers, progress=progress)
     except TrainingDivergedError as exc:
         restored = members()  # restored to their last finite state
         exc.maps = restored[0] if len(restored) == 1 else restored
         raise
     out = []
-    for maps, report, (_, found) in zip(members(), reports, priors):
+    for maps, report, (_, found, _) in zip(members(), reports, priors):
         maps.selection = dict(report.selection)
         report.action_prior = dict(found)
         out.append((maps, report))
     return out
 
 
-def _with_action_priors(configs: list[TransferConfig], source: Domain, target: Domain,
-                        policy: Any = None, progress: bool = True) -> list[tuple[TransferConfig, dict[str, Any]]]:
-    """Each config with the action prior its method needs, and how it was found.
+def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: Any, target_env: Any, source_env: Any,
+                     target: Domain, maps_of: Callable[[int, TransferModel], TransferMaps]
+                     ) -> dict[str, Callable[[int, TransferModel], float]]:
+    """The selection scores that run the transferred ``policy`` in the target, lower is better.
+
+    ``"target-return"``: the negated mean return (an oracle: reads target rewards);
+    ``"realism"``: :func:`~morphtransfer.evaluation.state_realism` of the translated states
+    against the source policy's own (no reward read). Both use episodes the evaluation never does.
+    """
+    from morphtransfer.evaluation import evaluate_transfer, state_realism, visited_states
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    sel, rollout_seed = config.selection, config.eval.seed + 7919
+    scorers: dict[str, Callable[[int, TransferModel], float]] = {}
+    if "target-return" in criteria:
+        make_env = target.env_factory()
+        num_envs = config.eval.num_envs if make_env else 1
+
+        def negated_return(k: int, member: TransferModel) -> float:
+            scored = CrossDomainTransferWrapper(target_env, maps_of(k, member))  # the maps being trained, seen by the policy
+            return -evaluate_transfer(scored, policy, episodes=sel.target_return_episodes, seed=rollout_seed, progress=False,
+                                      num_envs=num_envs, make_env=make_env)["return_mean"]
+
+        scorers["target-return"] = negated_return
+    if "realism" in criteria:
+        # the source policy's own states, once: what translated states should look like
+        source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=rollout_seed)
+
+        def realism(k: int, member: TransferModel) -> float:
+            scored = CrossDomainTransferWrapper(target_env, maps_of(k, member))  # no reward is read
+            translated = visited_states(scored, policy, episodes=sel.realism_episodes, seed=rollout_seed)
+            return state_realism(translated, source_states, drop=sel.realism_drop or None)
+
+        scorers["realism"] = realism
+    return scorers
+
+
+Fitted = tuple["TransferMaps", FitReport]
+
+
+def _with_action_priors(configs: list[TransferConfig], source: Domain, target: Domain, policy: Any = None,
+                        progress: bool = True, device: str = "cpu") -> list[tuple[TransferConfig, dict[str, Any], Fitted | None]]:
+    """Each config with the action prior its method needs, how it was found, and the config's fit if finding it made one.
 
     Given in the config; else derived once from the robots' MuJoCo models; else, with a
-    source ``policy``, discovered (:func:`morphtransfer.pairing.discover_action_prior`).
+    source ``policy``, discovered (:func:`morphtransfer.pairing.discover_action_prior`),
+    which fits every candidate pairing: the chosen one's fit is that of the config itself.
     """
     if not get_method(configs[0].method).needs_action_prior:
-        return [(c, {}) for c in configs]
-    derived: tuple[TransferConfig, dict[str, Any]] | None = None
+        return [(c, {}, None) for c in configs]
+    derived: tuple[TransferConfig, dict[str, Any], Fitted | None] | None = None
     out = []
     for c in configs:
         if c.action_prior.given:
-            out.append((c, {"found_by": "given in the config"}))
+            out.append((c, {"found_by": "given in the config"}, None))
             continue
-        derived = derived or _derived_action_prior(c, source, target, policy, progress)
-        out.append((dataclasses.replace(c, action_prior=derived[0].action_prior), derived[1]))
+        derived = derived or _derived_action_prior(c, source, target, policy, progress, device)
+        config = dataclasses.replace(c, action_prior=derived[0].action_prior)
+        fitted = derived[2] if derived[2] is not None and derived[2][0].config == config else None  # the same run, or not reused
+        out.append((config, derived[1], fitted))
     return out
 
 
 def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain, policy: Any = None,
-                          progress: bool = True) -> tuple[TransferConfig, dict[str, Any]]:
-    """``config`` with the action prior derived from the robots' MuJoCo models (or discovered), and how it was found."""
+                          progress: bool = True, device: str = "cpu") -> tuple[TransferConfig, dict[str, Any], Fitted | None]:
+    """``config`` with the action prior derived from the robots' MuJoCo models (or discovered), how it was found,
+    and, when discovered, the chosen candidate's fit (``config`` with that prior)."""
     from morphtransfer.pairing import derive_action_prior, discover_action_prior, mujoco_model
 
     robots = []
@@ -463,10 +493,12 @@ def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain
                              f"the config or the {role} env")
         robots.append(domain.make_env(role))
     try:
+        fitted = None
         if all(mujoco_model(r) is not None for r in robots) or policy is None:
             derived = derive_action_prior(*robots)
         else:
-            derived = discover_action_prior(source, target, policy, config=config, progress=progress)[0]
+            derived, members = discover_action_prior(source, target, policy, config=config, progress=progress, device=device)
+            fitted = members[derived.chosen]
     except (TypeError, ValueError) as exc:
         raise ValueError(f"method {config.method!r} needs an action prior: none is given, and it cannot be derived ({exc}); "
                          "give action_prior in the config, or a source policy (fit(policy=...)) to discover it") from exc
@@ -474,7 +506,7 @@ def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain
         for robot, domain in zip(robots, (source, target)):
             if robot is not domain.env:  # made here, not the caller's instance
                 robot.close()
-    return dataclasses.replace(config, action_prior=derived.prior), derived.as_dict()
+    return dataclasses.replace(config, action_prior=derived.prior), derived.as_dict(), fitted
 
 
 def _per_member(domain: DomainLike | Sequence[DomainLike], role: str, members: int) -> list[Domain]:

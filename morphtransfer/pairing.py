@@ -414,14 +414,15 @@ def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: 
 
 def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = None, seed: int | None = None,
                           candidates: Sequence[ActionPriorConfig] | None = None, episodes: int = 5,
-                          progress: bool = True) -> tuple[DiscoveredPairing, list[Any]]:
+                          progress: bool = True, device: str = "cpu") -> tuple[DiscoveredPairing, list[Any]]:
     """Choose the action pairing of two robots of any kind: fit every candidate, keep the one that transfers most consistently.
 
     The candidates (default: every signed pairing, :func:`candidate_pairings`) are members
     of one batched ``ecc-prior`` fit with the same seed (the same data, initialisation and
     sampling), and each is scored by :func:`closed_loop_effect_error` on ``episodes``
     rollouts of the source ``policy`` in the target (no target reward is read). Returns
-    the choice and every candidate's ``(TransferMaps, FitReport)``.
+    the choice and every candidate's ``(TransferMaps, FitReport)``: the chosen one's is
+    the fit of ``config`` with that pairing (``fit`` returns it rather than fitting again).
     """
     import dataclasses
     import time
@@ -435,7 +436,8 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
         candidates = candidate_pairings(src.action_space.shape[0], tgt.action_space.shape[0])
     candidates = list(candidates)
     start = time.time()
-    members = fit_members(src, tgt, [dataclasses.replace(base, action_prior=c) for c in candidates], progress=progress)
+    members = fit_members(src, tgt, [dataclasses.replace(base, action_prior=c) for c in candidates], policy=policy,
+                          progress=progress, device=device)
     env, make_env = tgt.make_env("target"), tgt.env_factory()
     scores = [closed_loop_effect_error(maps, env, policy, episodes, seed=base.eval.seed + 104_729,
                                        num_envs=base.eval.num_envs if make_env else 1, make_env=make_env) for maps, _ in members]

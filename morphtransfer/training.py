@@ -16,8 +16,9 @@ from __future__ import annotations
 import copy
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import torch
@@ -220,8 +221,7 @@ def fit_maps(
     targets: Sequence[Transitions],
     source_holdouts: Sequence[Transitions] | None = None,
     target_holdouts: Sequence[Transitions] | None = None,
-    target_return: Callable[[int, TransferModel], float] | None = None,
-    realism: Callable[[int, TransferModel], float] | None = None,
+    scorers: Mapping[str, Callable[[int, TransferModel], float]] | None = None,
     progress: bool = True,
 ) -> list[FitReport]:
     """Train the inverse-dynamics models, then the maps with ``method``'s phases, for every member.
@@ -232,10 +232,10 @@ def fit_maps(
         configs: the members' configurations; they differ in ``seed`` alone.
         sources, targets: each member's training data of each domain.
         source_holdouts, target_holdouts: each member's held-out data for the unpaired criterion.
-        target_return: ``(member, one-member model) -> mean return`` of the transferred
-            policy, needed only for ``selection.criterion == "target-return"`` (an oracle: uses rewards).
-        realism: ``(member, one-member model) -> state realism`` of the transferred policy's
-            rollouts (lower is better; no reward read), needed only for ``selection.criterion == "realism"``.
+        scorers: the rollout criteria (``"realism"``, ``"target-return"``) that
+            ``selection.criterion`` or ``selection.record`` name, each ``(member, one-member
+            model) -> score``, lower is better (``"target-return"``: the negated mean
+            return of the transferred policy, an oracle that reads rewards).
         progress: show progress bars and print throughput.
 
     Returns:
@@ -248,12 +248,13 @@ def fit_maps(
     seeds = [c.seed for c in configs]
     train, selection = config.train, config.selection
     # Choice fields were checked when the config was built (morphtransfer.config); these depend on the call.
-    if selection.criterion == "target-return" and target_return is None:
-        raise ValueError("selection criterion 'target-return' needs a source policy and the target env")
-    if selection.criterion == "realism" and realism is None:
-        raise ValueError("selection criterion 'realism' needs a source policy and both envs")
+    scorers = dict(scorers or {})
+    needs = {"target-return": "a source policy and the target env", "realism": "a source policy and both envs"}
+    for name in selection.scored:
+        if name in needs and name not in scorers:
+            raise ValueError(f"selection criterion {name!r} needs {needs[name]}")
     holdouts_given = source_holdouts is not None and target_holdouts is not None and all(map(len, [*source_holdouts, *target_holdouts]))
-    if selection.criterion == "unpaired" and not holdouts_given:
+    if "unpaired" in selection.scored and not holdouts_given:
         raise ValueError("selection criterion 'unpaired' needs held-out data (data.holdout_fraction > 0)")
     if train.threads:
         torch.set_num_threads(train.threads)
@@ -317,23 +318,25 @@ def fit_maps(
         gens = noise if k is None else [noise[k]]
         return {f"noise:{t}": _noise((rows, action_dims[NOISE[t]]), gens) for t in terms if t in NOISE}
 
+    def score_of(name: str, k: int, member: TransferModel) -> float:
+        if name == "unpaired":
+            h = holdouts[k]
+            batch = {**h, **member_noise(method.selection_terms, h["x"].shape[1], k)}
+            return unpaired_criterion(member, method, batch, options)
+        if name == "last":
+            return -float(global_step)  # the latest is always the best
+        return float(scorers[name](k, member))
+
     def consider(where: str) -> None:
         state = None
         for k in range(len(seeds)):
             member = model if len(seeds) == 1 else model.member(k)
-            if selection.criterion == "unpaired":
-                h = holdouts[k]
-                batch = {**h, **member_noise(method.selection_terms, h["x"].shape[1], k)}
-                score = unpaired_criterion(member, method, batch, options)
-            elif selection.criterion == "target-return":
-                assert target_return is not None
-                score = -float(target_return(k, member))
-            elif selection.criterion == "realism":
-                assert realism is not None
-                score = float(realism(k, member))
-            else:
-                score = -float(global_step)  # "last": the latest is always the best
-            reports[k].history.append({"step": global_step, "where": where, "selection_score": score})
+            scores = {name: score_of(name, k, member) for name in selection.scored}
+            score = scores[selection.criterion]
+            record: dict[str, Any] = {"step": global_step, "where": where, "selection_score": score}
+            if selection.record:
+                record["scores"] = scores
+            reports[k].history.append(record)
             if score < best[k]["score"]:
                 best[k] = {"score": score, "at": {"step": global_step, "where": where}}
                 state = state or model.state_dict()
@@ -410,4 +413,6 @@ def fit_maps(
             report.selection["best_target_return"] = -best[k]["score"]  # scores are negated returns
         elif selection.criterion == "realism":
             report.selection["best_realism"] = best[k]["score"]
+        if selection.record:  # scored into the history only; "target-return" there read target rewards but chose nothing
+            report.selection["recorded"] = list(selection.record)
     return reports

@@ -122,3 +122,33 @@ def test_realism_selection_keeps_the_checkpoint_with_the_most_realistic_rollouts
     own = visited_states(gym.make(SOURCE_ID), policy, episodes=1, seed=seed)
     again = state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=1, seed=seed), own)
     assert again == pytest.approx(selection["best_realism"], rel=1e-5)
+
+
+def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
+    """selection.record: the other criteria are scored beside the one that chooses, into the history alone."""
+    from morphtransfer.maps import fit
+
+    with pytest.raises(ValueError, match="selection.record: 'last'"):
+        tiny_config("selection.record=[last]")
+    with pytest.raises(ValueError, match="twice"):
+        tiny_config("selection.record=[realism,realism]")
+    with pytest.raises(ValueError, match="'target-return' needs fit\\(policy"):
+        fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.record=[target-return]"), progress=False)
+    policy = PointMassController()
+    plain_maps, plain = fit(SOURCE_ID, TARGET_ID, config=tiny_config(), progress=False)
+    config = tiny_config("selection.record=[realism,target-return]", "selection.realism_episodes=1", "selection.target_return_episodes=1")
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=policy, progress=False)
+    checkpoints = [h for h in report.history if "selection_score" in h]
+    assert len(checkpoints) >= 2
+    for h in checkpoints:
+        assert set(h["scores"]) == {"unpaired", "realism", "target-return"}
+        assert h["scores"]["unpaired"] == h["selection_score"]
+    # the rollouts read nothing the training draws from: the fit, its scores and its choice are the plain one's
+    assert [h["selection_score"] for h in checkpoints] == [h["selection_score"] for h in plain.history if "selection_score" in h]
+    assert report.selection["chosen"] == plain.selection["chosen"] and report.selection["uses_target_reward"] is False
+    # the recorded target return is that of the checkpoint's maps: the chosen one's, scored again
+    chosen = next(h for h in checkpoints if h["step"] == report.selection["chosen"]["step"])
+    again = evaluate_transfer(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=1,
+                              seed=config.eval.seed + 7919, progress=False)["return_mean"]
+    assert -chosen["scores"]["target-return"] == pytest.approx(again, rel=1e-5)
+    assert len({h["scores"]["realism"] for h in checkpoints}) > 1  # scored afresh each time

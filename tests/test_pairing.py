@@ -153,6 +153,14 @@ def test_robots_without_models_and_a_policy_get_a_discovered_pairing():
     assert found["found_by"].startswith("discovered") and found["candidates"] == 8 and len(found["scores"]) == 8
     assert found["scores"][found["chosen"]] == min(found["scores"])
     assert maps.config.action_prior.source_to_target == found["source_to_target"]
+    # the maps are the chosen candidate's fit, not a second fit: discovery's own choice, scored again, is what it scored
+    from morphtransfer.pairing import closed_loop_effect_error
+
+    env = gym.make(TARGET_ID)
+    again = closed_loop_effect_error(maps, env, PointMassController(), 5, seed=no_prior.eval.seed + 104_729,
+                                     num_envs=no_prior.eval.num_envs, make_env=lambda: gym.make(TARGET_ID))
+    assert again == pytest.approx(found["scores"][found["chosen"]], rel=1e-6)
+    assert report.selection["chosen"] is not None and report.history  # a full fit report all the same
 
 
 def test_discovery_finds_the_synthetic_pairs_permutation_and_reversed_motor():

@@ -10,3 +10,7 @@ train:
 action_prior:
   source_to_target: [0, 1, 2, 3, 4, 5, 6, 7, 6, 7]
   target_to_source: [0, 1, 2, 3, 4, 5, 6, 7]
+# The realism score leaves out the torso's x and y (observation dims 0, 1), which drift with
+# the distance travelled and which the source policy does not see.
+selection:
+  realism_drop: [0, 1]

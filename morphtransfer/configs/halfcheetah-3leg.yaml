@@ -8,3 +8,7 @@ pair: halfcheetah-3leg
 action_prior:
   source_to_target: [0, 1, 2, 0, 1, 2, 3, 4, 5]
   target_to_source: [0, 1, 2, 6, 7, 8]
+# The realism score leaves out the torso's x and y (observation dims 0, 1), which drift with
+# the distance travelled and which the source policy does not see.
+selection:
+  realism_drop: [0, 1]

@@ -7,3 +7,7 @@ pair: swimmer-4link
 action_prior:
   source_to_target: [0, 1, 0]
   target_to_source: [0, 1]
+# The realism score leaves out the torso's x and y (observation dims 0, 1), which drift with
+# the distance travelled and which the source policy does not see.
+selection:
+  realism_drop: [0, 1]
