@@ -215,3 +215,37 @@ def test_the_selection_studys_rank_correlation_is_spearmans():
     for _ in range(5):
         a, b = rng.integers(0, 4, 7).astype(float), rng.normal(size=7)  # with ties
         assert spearman(a, b) == pytest.approx(scipy_stats.spearmanr(a, b).statistic)
+
+
+def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
+    """benchmarks/checkpoint_study.py on two hand-made seeds: its correlations, picks and regrets by hand."""
+    import json
+    import sys
+
+    sys.path.insert(0, str(SMOKE.parent))
+    from checkpoint_study import load_seeds, study
+
+    def seed(s: int, returns: list[float], realism: list[float], unpaired: list[float], evaluated: float) -> None:
+        folder = tmp_path / f"swimmer-4link-seed{s}"
+        folder.mkdir()
+        checkpoints = [{"step": 1000 * (i + 1), "selection_score": r, "scores": {"realism": r, "unpaired": u, "target-return": -g}}
+                       for i, (g, r, u) in enumerate(zip(returns, realism, unpaired))]
+        (folder / "results.json").write_text(json.dumps({
+            "pair": "swimmer-4link", "seed": s, "transfer": {"return_mean": evaluated}, "selection": {"criterion": "realism"},
+            "oracle_in_source": {"return_mean": 350.0}, "random_policy_in_target": {"return_mean": -7.5}, "checkpoints": checkpoints}))
+
+    seed(0, [10.0, 50.0, 30.0], realism=[3.0, 1.0, 2.0], unpaired=[0.1, 0.3, 0.2], evaluated=48.0)   # realism ranks exactly
+    seed(1, [5.0, 0.0, 20.0], realism=[1.5, 1.2, 2.0], unpaired=[0.3, 0.2, 0.1], evaluated=1.0)      # realism picks a poor one
+    result = study(load_seeds(tmp_path))
+    s0, s1 = result["per_seed"]
+    assert s0["realism"]["spearman"] == pytest.approx(-1.0) and s0["unpaired"]["spearman"] == pytest.approx(1.0)
+    assert s0["realism"]["picked_step"] == 2000 and s0["realism"]["regret"] == 0.0
+    assert s1["realism"]["picked_recorded"] == 0.0 and s1["realism"]["regret"] == 20.0
+    assert s1["unpaired"]["picked_step"] == 3000 and s1["unpaired"]["regret"] == 0.0
+    # seeds as an ensemble: the lowest best score over seeds (realism: seed 0's 1.0; unpaired: seed 0's 0.1)
+    assert result["ensemble"]["realism"] == {"picked_seed": 0, "picked_recorded": 50.0, "picked_evaluated": 48.0}
+    assert result["ensemble"]["unpaired"]["picked_seed"] == 0
+    assert result["evaluated_mean"] == pytest.approx(24.5)
+    (tmp_path / "swimmer-4link-seed1" / "results.json").write_text(json.dumps({"pair": "swimmer-4link", "checkpoints": []}))
+    with pytest.raises(SystemExit, match="no checkpoints"):
+        load_seeds(tmp_path)

@@ -1,0 +1,124 @@
+"""Do the reward-free scores pick a good checkpoint, and a good seed? A study over checkpoints.
+
+    python benchmarks/checkpoint_study.py FOLDER [FOLDER ...] [--json OUT.json] > OUT.md
+
+Each FOLDER holds one pair's ``PAIR-seedS/results.json``, as ``benchmarks/checkpoint_study.sh``
+writes them: fits chosen by state realism, with the held-out score (``unpaired``) and the
+target return (3 episodes of the transferred policy, read into the report and nothing
+else) recorded at every checkpoint beside it. For each score it reports:
+
+- over the checkpoints of each seed, and over all checkpoints of all seeds together,
+  Spearman's rank correlation of the score with the recorded target return (a lower
+  score should mean a higher return: the wanted sign is negative);
+- per seed, the recorded return of the checkpoint the score picks against the best
+  checkpoint's (the regret of choosing by it);
+- over seeds (seeds as an ensemble): the seed whose chosen checkpoint has the lowest
+  score, and its evaluated return (10 episodes) against the seeds' mean and best.
+
+The recorded returns are 3-episode estimates on episodes the evaluation never uses; the
+evaluated return of the realism pick is the run's own 10-episode evaluation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from selection_study import spearman  # noqa: E402  (the one rank correlation of the studies)
+
+SCORES = ("realism", "unpaired")
+
+
+def load_seeds(folder: Path) -> list[dict]:
+    """Each seed's record: its checkpoints (step, scores, recorded return) and its evaluated return."""
+    seeds = []
+    for path in sorted(folder.glob("*seed*/results.json")):
+        r = json.loads(path.read_text())
+        checkpoints = [c for c in r.get("checkpoints", []) if "scores" in c]
+        if not checkpoints or "target-return" not in checkpoints[0]["scores"]:
+            raise SystemExit(f"{path}: no checkpoints with a recorded target return (run checkpoint_study.sh)")
+        seeds.append({"pair": r["pair"], "seed": r["seed"], "folder": str(path.parent), "evaluated_return": r["transfer"]["return_mean"],
+                      "criterion": r["selection"]["criterion"], "fit_seconds": r.get("fit_seconds"),
+                      "oracle": r["oracle_in_source"]["return_mean"], "random": r["random_policy_in_target"]["return_mean"],
+                      "steps": [c["step"] for c in checkpoints],
+                      "returns": [-c["scores"]["target-return"] for c in checkpoints],
+                      **{name: [c["scores"][name] for c in checkpoints] for name in SCORES}})
+    if len({s["pair"] for s in seeds}) != 1:
+        raise SystemExit(f"{folder}: more than one pair")
+    return seeds
+
+
+def study(seeds: list[dict]) -> dict:
+    per_seed, pooled = [], {name: ([], []) for name in SCORES}
+    for s in seeds:
+        returns = np.asarray(s["returns"])
+        row = {"seed": s["seed"], "checkpoints": len(returns), "best_recorded": float(returns.max()),
+               "last_recorded": float(returns[-1]), "evaluated_return": s["evaluated_return"]}
+        for name in SCORES:
+            scores = np.asarray(s[name])
+            pick = int(np.argmin(scores))
+            row[name] = {"spearman": spearman(list(scores), list(returns)), "picked_step": s["steps"][pick],
+                         "picked_recorded": float(returns[pick]), "regret": float(returns.max() - returns[pick]),
+                         "best_score": float(scores[pick])}
+            pooled[name][0].extend(scores)
+            pooled[name][1].extend(returns)
+        per_seed.append(row)
+    evaluated = [s["evaluated_return"] for s in seeds]
+    ensemble = {}
+    for name in SCORES:
+        best_scores = [row[name]["best_score"] for row in per_seed]
+        k = int(np.argmin(best_scores))
+        ensemble[name] = {"picked_seed": per_seed[k]["seed"], "picked_recorded": per_seed[k][name]["picked_recorded"]}
+    # the realism pick's evaluated return is known (the runs were chosen by realism)
+    ensemble["realism"]["picked_evaluated"] = per_seed[int(np.argmin([r["realism"]["best_score"] for r in per_seed]))]["evaluated_return"]
+    return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "per_seed": per_seed,
+            "pooled_spearman": {name: spearman(*pooled[name]) for name in SCORES},
+            "mean_spearman_within_seeds": {name: float(np.mean([r[name]["spearman"] for r in per_seed])) for name in SCORES},
+            "evaluated_mean": float(np.mean(evaluated)), "evaluated_std": float(np.std(evaluated)),
+            "evaluated_best": float(max(evaluated)), "ensemble": ensemble,
+            "fit_seconds": [s["fit_seconds"] for s in seeds]}
+
+
+def markdown(result: dict) -> str:
+    o, r = result["oracle"], result["random"]
+    lines = [f"### {result['pair']} (oracle {o:.1f}, random actions {r:.1f})", "",
+             "| seed | checkpoints | best recorded | last | realism: Spearman / picks step / its return | "
+             "unpaired: Spearman / picks step / its return | evaluated (realism pick, 10 episodes) |",
+             "|---|---|---|---|---|---|---|"]
+    for row in result["per_seed"]:
+        cells = [f"{row[n]['spearman']:+.2f} / {row[n]['picked_step']} / {row[n]['picked_recorded']:.1f}" for n in SCORES]
+        lines.append(f"| {row['seed']} | {row['checkpoints']} | {row['best_recorded']:.1f} | {row['last_recorded']:.1f} | "
+                     f"{cells[0]} | {cells[1]} | {row['evaluated_return']:.1f} |")
+    p, w = result["pooled_spearman"], result["mean_spearman_within_seeds"]
+    e = result["ensemble"]
+    lines += ["", f"Spearman with the recorded return, all checkpoints of all seeds together: realism {p['realism']:+.2f}, "
+              f"unpaired {p['unpaired']:+.2f}; mean within a seed: realism {w['realism']:+.2f}, unpaired {w['unpaired']:+.2f}.",
+              f"Evaluated over seeds (realism selection): {result['evaluated_mean']:.1f} ± {result['evaluated_std']:.1f}, "
+              f"best seed {result['evaluated_best']:.1f}; share of the random-to-oracle gap "
+              f"{(result['evaluated_mean'] - r) / (o - r):.0%}.",
+              f"Seeds as an ensemble: realism picks seed {e['realism']['picked_seed']} (evaluated "
+              f"{e['realism']['picked_evaluated']:.1f}), unpaired picks seed {e['unpaired']['picked_seed']} "
+              f"(recorded {e['unpaired']['picked_recorded']:.1f}).", ""]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("folders", nargs="+", type=Path, help="a folder of PAIR-seedS/ run folders")
+    parser.add_argument("--json", type=Path, help="also write the numbers here")
+    args = parser.parse_args()
+    results = [study(load_seeds(f)) for f in args.folders]
+    for result in results:
+        print(markdown(result))
+    print("command: python benchmarks/checkpoint_study.py " + " ".join(map(str, args.folders)))
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()
