@@ -167,8 +167,9 @@ def test_discovery_finds_the_synthetic_pairs_permutation_and_reversed_motor():
     """The target swaps the motors and reverses its motor 0; discovery must pick exactly that among its neighbours.
 
     Four candidates (the truth, the truth with motor 0 unreversed, the motors unswapped
-    with the truth's signs, and both wrong) on the pair's own config: ~1 min of CPU.
-    benchmarks/discover_pairing.py runs all 8 over 5 seeds (results/synthetic/discovery.json).
+    with the truth's signs, and both wrong) on the pair's own config cut to one iteration
+    (closed-loop effect errors 0.023 for the truth, 0.109 for the best wrong one).
+    benchmarks/discover_pairing.py runs all 8 on the full config over 5 seeds (results/synthetic/discovery.json).
     """
     import functools
 
@@ -180,7 +181,8 @@ def test_discovery_finds_the_synthetic_pairs_permutation_and_reversed_motor():
     candidates = [ActionPriorConfig([1, 0], [1, 0]), ActionPriorConfig([0, 1], [0, 1], [1, -1], [1, -1]),
                   truth, ActionPriorConfig([0, 1], [0, 1])]
     target = functools.partial(gym.make, TARGET_ID, action_scale=(-2.0, 0.5))
-    found, _ = discover_action_prior(SOURCE_ID, target, PointMassController(), config="pointmass-linear", seed=0,
+    config = load_transfer_config("pointmass-linear", overrides=["train.iterations=1"])
+    found, _ = discover_action_prior(SOURCE_ID, target, PointMassController(), config=config, seed=0,
                                      candidates=candidates, progress=False)
     assert found.prior == truth, found.scores
     assert sorted(found.scores)[1] > 2 * found.scores[2]  # by a clear margin
