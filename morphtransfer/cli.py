@@ -322,6 +322,10 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         shares = [s["share_of_random_to_oracle_gap"] for s in summaries]
         over = {"return_mean": statistics.mean(returns), "return_std": statistics.pstdev(returns),
                 "share_of_random_to_oracle_gap_mean": statistics.mean(shares)}
+        if config.selection.criterion == "realism":  # the same rollouts score every seed: one reward-free pick over them
+            k = min(range(len(summaries)), key=lambda i: summaries[i]["selection"]["best_realism"])
+            over["picked_by_realism"] = {"seed": summaries[k]["seed"], "best_realism": summaries[k]["selection"]["best_realism"],
+                                         "return_mean": returns[k], "share_of_random_to_oracle_gap": shares[k]}
         _write_json(out / "results.json", {
             "pair": pair.name, "method": config.method, "seeds": seeds, "fit_seconds": round(fit_seconds, 1), **baselines,
             "per_seed": [{"seed": s["seed"], "return_mean": s["transfer"]["return_mean"], "return_std": s["transfer"]["return_std"],
@@ -332,6 +336,10 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         print(f"{pair.name} [{config.method}] seeds {args.seeds}: per seed " + " / ".join(f"{r:.1f}" for r in returns)
               + f"; over seeds {over['return_mean']:.1f} +- {over['return_std']:.1f} "
               f"({over['share_of_random_to_oracle_gap_mean']:.0%} of the random-to-oracle gap on average)")
+        if "picked_by_realism" in over:
+            pick = over["picked_by_realism"]
+            print(f"  the seed with the most realistic rollouts (no target reward read): seed {pick['seed']}, "
+                  f"return {pick['return_mean']:.1f} ({pick['share_of_random_to_oracle_gap']:.0%} of the gap)")
     return 0
 
 

@@ -98,11 +98,16 @@ def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):
 
 def test_transfer_with_several_seeds_writes_each_seed_and_the_summary(tmp_path):
     out = tmp_path / "run"
-    assert main(["transfer", "pointmass-linear", "--seeds", "0-1", "--out", str(out), *SETS]) == 0
+    assert main(["transfer", "pointmass-linear", "--seeds", "0-1", "--out", str(out), *SETS,
+                 "--set", "selection.criterion=realism", "--set", "selection.realism_episodes=1"]) == 0
     summary = json.loads((out / "results.json").read_text())
     assert summary["seeds"] == [0, 1] and [r["seed"] for r in summary["per_seed"]] == [0, 1]
     returns = [r["return_mean"] for r in summary["per_seed"]]
     assert summary["over_seeds"]["return_mean"] == pytest.approx(sum(returns) / 2)
+    # realism scores every seed on the same rollouts: the summary names the seed it ranks first, with that seed's return
+    realism = [r["selection"]["best_realism"] for r in summary["per_seed"]]
+    pick = summary["over_seeds"]["picked_by_realism"]
+    assert pick["seed"] == realism.index(min(realism)) and pick["return_mean"] == returns[pick["seed"]]
     for seed in (0, 1):
         own = json.loads((out / f"seed{seed}" / "results.json").read_text())
         assert own["seed"] == seed and own["seeds_fitted_together"] == 2 and (out / f"seed{seed}" / "data" / "source.npz").exists()
