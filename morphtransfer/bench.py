@@ -119,6 +119,8 @@ class Run:
             config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
         if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
             del config["selection"]["record"]
+        if not full.rounds.rounds:  # no policy-data rounds: likewise
+            del config["rounds"]
         ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": config,
                  "criterion": self.criterion}  # the config holds the method
         if self.method == HANDMADE:  # only the maps and the evaluation decide it

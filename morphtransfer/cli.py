@@ -316,6 +316,8 @@ def cmd_transfer(args: argparse.Namespace) -> int:
                  "checkpoints": [h for h in report.history if "selection_score" in h]}
         if report.action_prior:
             extra["action_prior"] = report.action_prior
+        if report.rounds:
+            extra["rounds"] = report.rounds
         summaries.append(_evaluate(pair, wrapper, policy, maps.config, folder, baselines, extra))
     if seeds is not None:
         returns = [s["transfer"]["return_mean"] for s in summaries]

@@ -464,6 +464,31 @@ class ActionPriorConfig:
 
 
 @dataclass
+class RoundsConfig:
+    """Rounds of policy data after the fit (:mod:`morphtransfer.rounds`; ``rounds: 0``, the default, is none).
+
+    Each round runs the source policy in the source and the transferred policy in the
+    target for ``episodes`` episodes each (actions with Gaussian noise of ``action_noise``
+    times the action half-range; no target reward read), adds them to the unpaired data,
+    and refines the maps from where they are: ``inverse_dynamics_steps`` steps of the
+    inverse models, then ``steps`` steps of the method's last phase, selected as the fit is.
+    """
+
+    rounds: int = 0
+    episodes: int = 20
+    action_noise: float = 0.1
+    steps: int = 2000
+    inverse_dynamics_steps: int = 2000
+
+    def __post_init__(self) -> None:
+        _check_range("rounds.rounds", self.rounds, 0)
+        _check_range("rounds.episodes", self.episodes, 1)
+        _check_range("rounds.action_noise", self.action_noise, 0)
+        _check_range("rounds.steps", self.steps, 1)
+        _check_range("rounds.inverse_dynamics_steps", self.inverse_dynamics_steps, 0)
+
+
+@dataclass
 class TransferConfig:
     """Everything that defines one transfer run of a pair (``configs/<pair>.yaml``)."""
 
@@ -477,6 +502,7 @@ class TransferConfig:
     selection: SelectionConfig = field(default_factory=SelectionConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     action_prior: ActionPriorConfig = field(default_factory=ActionPriorConfig)
+    rounds: RoundsConfig = field(default_factory=RoundsConfig)
 
     def __post_init__(self) -> None:
         from morphtransfer.methods import METHODS  # methods builds on this module
@@ -493,6 +519,7 @@ _NESTED.update(
         ("TransferConfig", "train"): TrainConfig,
         ("TransferConfig", "selection"): SelectionConfig,
         ("TransferConfig", "eval"): EvalConfig,
+        ("TransferConfig", "rounds"): RoundsConfig,
         ("TrainConfig", "weights"): LossWeights,
     }
 )

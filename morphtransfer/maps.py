@@ -356,6 +356,8 @@ def fit_members(
         report.action_prior = dict(priors[0][1])
         return [(maps, report)]
     base = configs[0]
+    if base.rounds.rounds and policy is None:
+        raise ValueError(f"rounds.rounds={base.rounds.rounds}: policy-data rounds run the source policy; give fit(policy=...)")
     scoring_env = source_env = None
     rollout_criteria = [c for c in base.selection.scored if c in ROLLOUT_CRITERIA]
     if rollout_criteria:
@@ -409,9 +411,14 @@ def fit_members(
         exc.maps = restored[0] if len(restored) == 1 else restored
         raise
     out = []
-    for maps, report, (_, found, _) in zip(members(), reports, priors):
+    for k, (maps, report, (_, found, _)) in enumerate(zip(members(), reports, priors)):
         maps.selection = dict(report.selection)
         report.action_prior = dict(found)
+        if base.rounds.rounds:
+            from morphtransfer.rounds import refine
+
+            maps, report.rounds = refine(maps, sources[k], targets[k], data[k][0], data[k][1], policy, configs[k], progress)
+            maps.selection = dict(report.rounds[-1]["selection"])
         out.append((maps, report))
     return out
 

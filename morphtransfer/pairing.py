@@ -52,7 +52,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from morphtransfer.config import ActionPriorConfig
+from morphtransfer.config import ActionPriorConfig, RoundsConfig
 
 DEPTH_WEIGHT = 10.0  #: a hip never pairs with an ankle while any hip is free
 _MAX_EXACT = 12  # exact assignment up to this many items (bitmask DP); greedy above
@@ -430,7 +430,8 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
     from morphtransfer.domains import as_domain
     from morphtransfer.maps import fit_members, resolve_config
 
-    base = dataclasses.replace(resolve_config(config, "ecc-prior", seed), method="ecc-prior")
+    # the candidates are fitted without policy-data rounds: those follow the choice
+    base = dataclasses.replace(resolve_config(config, "ecc-prior", seed), method="ecc-prior", rounds=RoundsConfig())
     src, tgt = as_domain(source, "source"), as_domain(target, "target")
     if candidates is None:
         candidates = candidate_pairings(src.action_space.shape[0], tgt.action_space.shape[0])

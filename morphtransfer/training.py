@@ -52,6 +52,7 @@ class FitReport:
     throughput: list[dict] = field(default_factory=list)
     inverse_dynamics: dict = field(default_factory=dict)
     action_prior: dict = field(default_factory=dict)  #: the pairing a method with a prior used, and how it was found
+    rounds: list[dict] = field(default_factory=list)  #: the policy-data rounds after the fit (config.rounds), one record each
 
 
 class MemberSampler:
@@ -166,7 +167,11 @@ def train_forward_model(
 def _pretrain(model: InverseDynamics | ForwardModel, loss: Callable[[dict[str, torch.Tensor]], torch.Tensor],
               data: Sequence[dict[str, torch.Tensor]], cfg: InverseDynamicsConfig, seeds: Sequence[int], name: str,
               progress: bool, log_every: int, scale: dict[str, Sequence[Normalizer]] | None, fused_adam: bool) -> list[dict]:
-    """Minimise ``loss(batch)`` (one value per member) on ``cfg``'s schedule, then freeze ``model``."""
+    """Minimise ``loss(batch)`` (one value per member) on ``cfg``'s schedule, then freeze ``model``.
+
+    A model that was trained and frozen before (a fit from ``init`` maps) trains on from where it is.
+    """
+    model.requires_grad_(True).train()
     sample = MemberSampler(data, cfg.batch_size, [torch.Generator().manual_seed(s) for s in seeds], scale)
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, fused=fused_adam or None)
     milestones = [int(f * cfg.steps) for f in cfg.lr_halve_at]

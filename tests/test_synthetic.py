@@ -164,3 +164,36 @@ def test_linear_target_checks_its_action_scale():
     assert env.action_space.high.tolist() == [2.0, 0.5] and env.true_target_action(np.array([1.0, 1.0])).tolist() == [-2.0, 0.5]
     with pytest.raises(ValueError, match="non-zero"):
         make_point_mass_linear(action_scale=(1.0, 0.0))
+
+
+def test_a_policy_data_round_keeps_the_known_correspondence(learned_maps):
+    """A round of policy data (source controller in the source, transferred controller in the target, no target
+    reward read) refines the recovered maps without making their known-answer errors worse."""
+    import dataclasses
+
+    from morphtransfer.config import RoundsConfig
+    from morphtransfer.rounds import policy_transitions, refine
+
+    wrapper, source, target = learned_maps
+    lin = find_linear_env(wrapper.env)
+    rng = np.random.default_rng(0)
+    y = target.obs[:2000]
+    x, a = source.obs[rng.choice(len(source), 500)], rng.uniform(-1, 1, size=(500, 2)).astype(np.float32)
+
+    def errors(maps) -> tuple[float, float]:
+        return (float(lin.state_map_error(maps.translate_observation, y, source.normalizer.std).mean()),
+                float(lin.action_map_error(maps.translate_action, x, a).mean()))
+
+    # the target rollouts are the raw (y, u, y') the transferred controller made
+    added = policy_transitions(wrapper, PointMassController(), episodes=2, seed=5)
+    assert added.obs.shape[1] == target.obs.shape[1] and added.actions.shape[1] == 2 and added.n_episodes == 2
+    assert np.allclose(wrapper.maps.translate_observation(added.obs[:5]).shape, (5, 4))
+    config = dataclasses.replace(wrapper.config, rounds=RoundsConfig(rounds=1, episodes=10, steps=500, inverse_dynamics_steps=500))
+    refined, history = refine(wrapper.maps, SOURCE_ID, TARGET_ID, source, target, PointMassController(), config, progress=False)
+    assert len(history) == 1 and history[0]["target_transitions_added"] > 0 and history[0]["selection"]["uses_target_reward"] is False
+    (g0, h0), (g1, h1) = errors(wrapper.maps), errors(refined)
+    kept = kept_share(CrossDomainTransferWrapper(gym.make(TARGET_ID), refined))
+    print(f"{wrapper.config.train.effect_loss}: a policy-data round: G error {g0:.3f} -> {g1:.3f}, H error {h0:.3f} -> {h1:.3f}, "
+          f"return kept {kept:.0%}")
+    assert g1 < max(1.25 * g0, g0 + 0.02) and h1 < max(1.25 * h0, h0 + 0.02), (g0, g1, h0, h1)
+    assert kept > 0.8, kept

@@ -1,0 +1,55 @@
+"""Policy-data rounds (morphtransfer.rounds): rollouts recorded as transitions, added to the data, refined from."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from morphtransfer import CrossDomainTransferWrapper, fit
+from morphtransfer.data import Transitions, collect
+from morphtransfer.rounds import merged, policy_transitions
+from morphtransfer_envs.synthetic import PointMassController
+from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
+
+ROUNDS = ["rounds.rounds=2", "rounds.episodes=3", "rounds.steps=50", "rounds.inverse_dynamics_steps=50"]
+
+
+def test_policy_transitions_are_what_the_policy_did():
+    env, policy = gym.make(SOURCE_ID), PointMassController()
+    data = policy_transitions(env, policy, episodes=2, seed=7, max_episode_steps=20)
+    assert len(data) == 40 and data.n_episodes == 2
+    obs, _ = env.reset(seed=7)  # replayed by hand: the same first episode
+    for t in range(20):
+        action = policy.predict(obs)[0]
+        assert np.allclose(data.obs[t], obs) and np.allclose(data.actions[t], action)
+        obs, *_ = env.step(action)
+        assert np.allclose(data.next_obs[t], obs)
+    noisy = policy_transitions(env, policy, episodes=2, seed=7, action_noise=0.3, max_episode_steps=20)
+    assert not np.allclose(noisy.actions, data.actions) and np.all(np.abs(noisy.actions) <= 1.0)
+
+
+def test_merged_data_keeps_its_normaliser_and_the_episodes_apart():
+    data = collect(SOURCE_ID, 3, seed=0, progress=False)
+    added = policy_transitions(gym.make(SOURCE_ID), PointMassController(), episodes=2, seed=1)
+    both = merged(data, added)
+    assert len(both) == len(data) + len(added) and both.n_episodes == 5
+    assert both.normalizer is data.normalizer and both.meta["added"][0]["episodes"] == 2
+    with pytest.raises(ValueError, match="cannot add"):
+        merged(data, Transitions(added.obs[:, :3], added.actions, added.next_obs[:, :3], added.episode, added.terminated))
+
+
+def test_fit_with_rounds_refines_on_rollouts_of_both_robots():
+    config = tiny_config("method=ecc-prior", *ROUNDS)
+    with pytest.raises(ValueError, match="rounds.rounds=2.*policy"):
+        fit(SOURCE_ID, TARGET_ID, config=config, progress=False)  # before any data is collected
+    with pytest.raises(ValueError, match="rounds.action_noise"):
+        tiny_config("rounds.action_noise=-1")
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=PointMassController(), progress=False)
+    assert [r["round"] for r in report.rounds] == [1, 2]
+    steps = report.rounds[0]["target_transitions_added"]
+    assert steps == 3 * gym.make(TARGET_ID).spec.max_episode_steps  # three whole episodes of the transferred controller
+    assert all(r["selection"]["uses_target_reward"] is False for r in report.rounds)
+    assert maps.config.rounds.rounds == 2 and maps.config.train.phase1_steps == 100  # the run's config, not a round's
+    assert maps.selection == report.rounds[-1]["selection"]
+    CrossDomainTransferWrapper(gym.make(TARGET_ID), maps).reset(seed=0)
