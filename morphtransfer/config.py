@@ -485,7 +485,7 @@ class RoundsConfig:
         _check_range("rounds.episodes", self.episodes, 1)
         _check_range("rounds.action_noise", self.action_noise, 0)
         _check_range("rounds.steps", self.steps, 1)
-        _check_range("rounds.inverse_dynamics_steps", self.inverse_dynamics_steps, 0)
+        _check_range("rounds.inverse_dynamics_steps", self.inverse_dynamics_steps, 1)
 
 
 @dataclass

@@ -11,6 +11,7 @@ read: the target rollouts keep only (y, u, y').
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
@@ -92,7 +93,8 @@ def round_config(config: TransferConfig) -> TransferConfig:
 
 
 def refine(maps: Any, source: DomainLike, target: DomainLike, source_data: Transitions, target_data: Transitions, policy: Any,
-           config: TransferConfig | None = None, progress: bool = True) -> tuple[Any, list[dict[str, Any]]]:
+           config: TransferConfig | None = None, progress: bool = True,
+           after_round: Callable[[int, Any], dict[str, Any]] | None = None) -> tuple[Any, list[dict[str, Any]]]:
     """Rounds of policy data (``config.rounds``): each adds rollouts of both robots and refines the maps.
 
     Args:
@@ -103,6 +105,8 @@ def refine(maps: Any, source: DomainLike, target: DomainLike, source_data: Trans
         config: the run's config (``None``: the maps' own); ``rounds`` says how many rounds,
             how many episodes a robot and how many refinement steps. :func:`morphtransfer.fit`
             calls this itself when the config asks for rounds.
+        after_round: ``(round, maps) -> dict`` called after each round, its result kept in
+            the round's record (a study's evaluation, say).
 
     Returns:
         The refined maps and one record per round (transitions added, the fit's selection).
@@ -126,6 +130,8 @@ def refine(maps: Any, source: DomainLike, target: DomainLike, source_data: Trans
                               config=round_config(config), init=refined, policy=policy, progress=progress)
         history.append({"round": k + 1, "source_transitions_added": len(added_source), "target_transitions_added": len(added_target),
                         "selection": report.selection})
+        if after_round is not None:
+            history[-1].update(after_round(k + 1, refined))
     if refined is not maps:
         refined.config = config  # the run's config (rounds included), not the last refinement's schedule
     return refined, history

@@ -53,3 +53,16 @@ def test_fit_with_rounds_refines_on_rollouts_of_both_robots():
     assert maps.config.rounds.rounds == 2 and maps.config.train.phase1_steps == 100  # the run's config, not a round's
     assert maps.selection == report.rounds[-1]["selection"]
     CrossDomainTransferWrapper(gym.make(TARGET_ID), maps).reset(seed=0)
+    # refine itself, with a hook after each round (a study's evaluation): called once a round with that round's maps
+    import dataclasses
+
+    from morphtransfer.config import RoundsConfig
+    from morphtransfer.data import collect as collect_random
+    from morphtransfer.rounds import refine
+
+    seen = []
+    once = dataclasses.replace(maps.config, rounds=RoundsConfig(rounds=1, episodes=2, steps=50, inverse_dynamics_steps=10))
+    refined, history = refine(maps, SOURCE_ID, TARGET_ID, collect_random(SOURCE_ID, 5, progress=False),
+                              collect_random(TARGET_ID, 5, seed=1, progress=False), PointMassController(), once, progress=False,
+                              after_round=lambda k, m: seen.append((k, m)) or {"hook": k})
+    assert [k for k, _ in seen] == [1] and seen[0][1] is refined and history[0]["hook"] == 1 and refined is not maps
