@@ -166,6 +166,7 @@ def test_linear_target_checks_its_action_scale():
         make_point_mass_linear(action_scale=(1.0, 0.0))
 
 
+@pytest.mark.parametrize("learned_maps", ["public-code"], indirect=True)  # the recipe whose F and G keep learning
 def test_a_policy_data_round_keeps_the_known_correspondence(learned_maps):
     """A round of policy data (source controller in the source, transferred controller in the target, no target
     reward read) refines the recovered maps without making their known-answer errors worse."""
