@@ -2,8 +2,8 @@
 
     python benchmarks/checkpoint_study.py FOLDER [FOLDER ...] [--json OUT.json] > OUT.md
 
-Each FOLDER holds one pair's ``PAIR-seedS/results.json``, as ``benchmarks/checkpoint_study.sh``
-writes them: fits chosen by state realism, with the held-out score (``unpaired``) and the
+Each FOLDER holds ``PAIR-seedS/results.json`` folders (one pair or several), as
+``benchmarks/checkpoint_study.sh`` writes them: fits chosen by state realism, with the held-out score (``unpaired``) and the
 target return (3 episodes of the transferred policy, read into the report and nothing
 else) recorded at every checkpoint beside it. For each score it reports:
 
@@ -48,9 +48,14 @@ def load_seeds(folder: Path) -> list[dict]:
                       "steps": [c["step"] for c in checkpoints],
                       "returns": [-c["scores"]["target-return"] for c in checkpoints],
                       **{name: [c["scores"][name] for c in checkpoints] for name in SCORES}})
-    if len({s["pair"] for s in seeds}) != 1:
-        raise SystemExit(f"{folder}: more than one pair")
+    if not seeds:
+        raise SystemExit(f"{folder}: no */results.json")
     return seeds
+
+
+def by_pair(seeds: list[dict]) -> list[list[dict]]:
+    """The seeds of each pair, pairs in name order."""
+    return [[s for s in seeds if s["pair"] == pair] for pair in sorted({s["pair"] for s in seeds})]
 
 
 def study(seeds: list[dict]) -> dict:
@@ -109,10 +114,10 @@ def markdown(result: dict) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("folders", nargs="+", type=Path, help="a folder of PAIR-seedS/ run folders")
+    parser.add_argument("folders", nargs="+", type=Path, help="folders of PAIR-seedS/ run folders (one pair or several)")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     args = parser.parse_args()
-    results = [study(load_seeds(f)) for f in args.folders]
+    results = [study(seeds) for f in args.folders for seeds in by_pair(load_seeds(f))]
     for result in results:
         print(markdown(result))
     print("command: python benchmarks/checkpoint_study.py " + " ".join(map(str, args.folders)))

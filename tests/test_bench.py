@@ -223,7 +223,7 @@ def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
     import sys
 
     sys.path.insert(0, str(SMOKE.parent))
-    from checkpoint_study import load_seeds, study
+    from checkpoint_study import by_pair, load_seeds, study
 
     def seed(s: int, returns: list[float], realism: list[float], unpaired: list[float], evaluated: float) -> None:
         folder = tmp_path / f"swimmer-4link-seed{s}"
@@ -236,7 +236,8 @@ def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
 
     seed(0, [10.0, 50.0, 30.0], realism=[3.0, 1.0, 2.0], unpaired=[0.1, 0.3, 0.2], evaluated=48.0)   # realism ranks exactly
     seed(1, [5.0, 0.0, 20.0], realism=[1.5, 1.2, 2.0], unpaired=[0.3, 0.2, 0.1], evaluated=1.0)      # realism picks a poor one
-    result = study(load_seeds(tmp_path))
+    [seeds] = by_pair(load_seeds(tmp_path))
+    result = study(seeds)
     s0, s1 = result["per_seed"]
     assert s0["realism"]["spearman"] == pytest.approx(-1.0) and s0["unpaired"]["spearman"] == pytest.approx(1.0)
     assert s0["realism"]["picked_step"] == 2000 and s0["realism"]["regret"] == 0.0
