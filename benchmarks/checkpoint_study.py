@@ -76,11 +76,10 @@ def study(seeds: list[dict]) -> dict:
     evaluated = [s["evaluated_return"] for s in seeds]
     ensemble = {}
     for name in SCORES:
-        best_scores = [row[name]["best_score"] for row in per_seed]
-        k = int(np.argmin(best_scores))
+        k = int(np.argmin([row[name]["best_score"] for row in per_seed]))
         ensemble[name] = {"picked_seed": per_seed[k]["seed"], "picked_recorded": per_seed[k][name]["picked_recorded"]}
-    # the realism pick's evaluated return is known (the runs were chosen by realism)
-    ensemble["realism"]["picked_evaluated"] = per_seed[int(np.argmin([r["realism"]["best_score"] for r in per_seed]))]["evaluated_return"]
+        if name == "realism":  # the runs were chosen by realism: the pick's evaluated return is known
+            ensemble[name]["picked_evaluated"] = per_seed[k]["evaluated_return"]
     return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "per_seed": per_seed,
             "pooled_spearman": {name: spearman(*pooled[name]) for name in SCORES},
             "mean_spearman_within_seeds": {name: float(np.mean([r[name]["spearman"] for r in per_seed])) for name in SCORES},
