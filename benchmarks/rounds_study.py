@@ -1,11 +1,13 @@
 """What policy-data rounds are worth: committed maps refined round by round, evaluated after each.
 
-    python benchmarks/rounds_study.py RUN_FOLDER [RUN_FOLDER ...] --rounds 3 [--episodes 1000] [--out OUT.json]
+    python benchmarks/rounds_study.py RUN_FOLDER [RUN_FOLDER ...] --rounds 3 [--episodes 1000] [--policy-data both]
+        [--method ecc-prior-relabel] [--out OUT.json]
 
 Each RUN_FOLDER holds a fitted ``model.pt`` and its ``results.json`` (the committed runs of
 ``results/``). The random-action data is regenerated from the run's config and seed (or
 ``--episodes`` episodes of it), then ``--rounds`` rounds of :func:`morphtransfer.rounds.refine`
-(the run's config with ``rounds.*`` as given) run one after another; after each, the
+(the run's config with ``rounds.*`` as given, and ``--method``'s loss terms if given) run
+one after another; after each, the
 transferred policy is evaluated on the run's evaluation episodes. The refinements read no
 target reward; the evaluation reads it to report the return, as every results table does.
 """
@@ -22,9 +24,10 @@ import torch
 
 import morphtransfer_envs
 from morphtransfer import zoo
-from morphtransfer.config import RoundsConfig, dataset_seeds
+from morphtransfer.config import ROUND_POLICY_DATA, RoundsConfig, dataset_seeds
 from morphtransfer.data import collect
 from morphtransfer.evaluation import evaluate_transfer
+from morphtransfer.methods import METHODS
 from morphtransfer.rounds import refine
 from morphtransfer.wrapper import CrossDomainTransferWrapper
 
@@ -38,13 +41,13 @@ def evaluated(pair, maps, policy, config) -> float:
                              make_env=lambda: gym.make(pair.target_id), progress=False)["return_mean"]
 
 
-def study(folder: Path, rounds: RoundsConfig, episodes: int | None) -> dict:
+def study(folder: Path, rounds: RoundsConfig, episodes: int | None, method: str | None = None) -> dict:
     import gymnasium as gym
 
     record = json.loads((folder / "results.json").read_text())
     pair = morphtransfer_envs.get_pair(record["pair"])
     wrapper = CrossDomainTransferWrapper.load(folder / "model.pt", gym.make(pair.target_id))
-    maps, config = wrapper.maps, dataclasses.replace(wrapper.config, rounds=rounds)
+    maps, config = wrapper.maps, dataclasses.replace(wrapper.config, rounds=rounds, method=method or wrapper.config.method)
     policy = zoo.load_policy(pair.source_id)
     n = episodes or config.data.episodes
     source_seed, target_seed = dataset_seeds(config)
@@ -61,7 +64,8 @@ def study(folder: Path, rounds: RoundsConfig, episodes: int | None) -> dict:
         return {"return_mean": value, "seconds": round(seconds, 1)}
 
     _, per_round = refine(maps, pair.source_id, pair.target_id, source, target, policy, config, progress=False, after_round=after_round)
-    return {"folder": str(folder), "pair": pair.name, "seed": config.seed, "random_episodes": n, "rounds": dataclasses.asdict(rounds),
+    return {"folder": str(folder), "pair": pair.name, "seed": config.seed, "method": config.method, "random_episodes": n,
+            "rounds": dataclasses.asdict(rounds),
             "committed_return": record["transfer"]["return_mean"], "return_before": before,
             "returns": [r["return_mean"] for r in per_round], "per_round": per_round, "seconds": round(time.time() - start, 1)}
 
@@ -75,17 +79,20 @@ def main() -> None:
     parser.add_argument("--inverse-steps", type=int, default=2000, help="inverse-model steps per round")
     parser.add_argument("--noise", type=float, default=0.1, help="action noise, a share of the half-range")
     parser.add_argument("--episodes", type=int, help="random-action episodes regenerated (default: the run's)")
+    parser.add_argument("--policy-data", choices=ROUND_POLICY_DATA, default="both", help="whose rollouts a round adds")
+    parser.add_argument("--method", choices=sorted(METHODS), help="refine with this method's terms (default: the run's)")
     parser.add_argument("--out", type=Path)
     args = parser.parse_args()
     torch.set_num_threads(1)
     rounds = RoundsConfig(rounds=args.rounds, episodes=args.round_episodes, action_noise=args.noise, steps=args.steps,
-                          inverse_dynamics_steps=args.inverse_steps)
-    results = [study(f, rounds, args.episodes) for f in args.folders]
+                          inverse_dynamics_steps=args.inverse_steps, policy_data=args.policy_data)
+    results = [study(f, rounds, args.episodes, args.method) for f in args.folders]
     if args.out:
         args.out.write_text(json.dumps({"command": "python benchmarks/rounds_study.py " + " ".join(map(str, args.folders))
                                         + f" --rounds {args.rounds} --round-episodes {args.round_episodes} --steps {args.steps}"
-                                        f" --inverse-steps {args.inverse_steps} --noise {args.noise}"
-                                        + (f" --episodes {args.episodes}" if args.episodes else ""), "runs": results}, indent=2))
+                                        f" --inverse-steps {args.inverse_steps} --noise {args.noise} --policy-data {args.policy_data}"
+                                        + (f" --episodes {args.episodes}" if args.episodes else "")
+                                        + (f" --method {args.method}" if args.method else ""), "runs": results}, indent=2))
 
 
 if __name__ == "__main__":

@@ -463,6 +463,10 @@ class ActionPriorConfig:
         return bool(self.source_to_target or self.target_to_source)
 
 
+#: whose policy rollouts a round adds to the unpaired data (:attr:`RoundsConfig.policy_data`)
+ROUND_POLICY_DATA = ("both", "source", "target", "none")
+
+
 @dataclass
 class RoundsConfig:
     """Rounds of policy data after the fit (:mod:`morphtransfer.rounds`; ``rounds: 0``, the default, is none).
@@ -472,6 +476,8 @@ class RoundsConfig:
     times the action half-range; no target reward read), adds them to the unpaired data,
     and refines the maps from where they are: ``inverse_dynamics_steps`` steps of the
     inverse models, then ``steps`` steps of the method's last phase, selected as the fit is.
+    ``policy_data`` says whose rollouts are added: ``"both"``; ``"source"`` or ``"target"``
+    alone; ``"none"``, the refinement alone on the fit's data (the ablation rows).
     """
 
     rounds: int = 0
@@ -479,6 +485,7 @@ class RoundsConfig:
     action_noise: float = 0.1
     steps: int = 2000
     inverse_dynamics_steps: int = 2000
+    policy_data: str = "both"
 
     def __post_init__(self) -> None:
         _check_range("rounds.rounds", self.rounds, 0)
@@ -486,6 +493,7 @@ class RoundsConfig:
         _check_range("rounds.action_noise", self.action_noise, 0)
         _check_range("rounds.steps", self.steps, 1)
         _check_range("rounds.inverse_dynamics_steps", self.inverse_dynamics_steps, 1)
+        _check_choice("rounds.policy_data", self.policy_data, ROUND_POLICY_DATA)
 
 
 @dataclass

@@ -98,6 +98,16 @@ def effect_prior_loss(prior_action: torch.Tensor, inverse_mean: torch.Tensor, in
     return inverse_dynamics_loss(prior_action, inverse_mean, inverse_std, noise, per_dim)
 
 
+def effect_relabel_loss(action: torch.Tensor, relabelled: torch.Tensor, per_dim: bool = False) -> torch.Tensor:
+    """Effect relabelling on target transitions (not in the paper): E||u_t - H(G(y_t), a'_t)||_1.
+
+    ``a'_t = T^inv_X(G(y_t), G(y_t+1))`` is the source action whose effect the translated
+    transition shows; the action map must send it back to the target action that made
+    the transition. ``relabelled`` is H's output for it.
+    """
+    return l1(action, relabelled, per_dim)
+
+
 # ---------------------------------------------------------------------------- baselines (methods dcc, cyclegan)
 def action_cycle_loss(a: torch.Tensor, a_cycled: torch.Tensor, u: torch.Tensor, u_cycled: torch.Tensor,
                       per_dim: bool = False) -> torch.Tensor:

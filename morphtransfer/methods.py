@@ -210,6 +210,13 @@ def effect_prior_gp_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Te
     return o.effect_prior_loss(m.prior_source_action(b["u"]), *m.inv_X(m.G(b["y"]), m.G(b["y_next"])), b.get("noise:effect_prior_GP"))
 
 
+def effect_relabel_h_term(m: TransferModel, b: Batch, o: LossOptions) -> torch.Tensor:
+    """L1(H(G(y_t), T^inv_X(G(y_t), G(y_t+1))), u_t): the source-side effect of a target transition, mapped by H,
+    is the target action that made it (on target data; the inverse model read at its mean)."""
+    x, x_next = m.G(b["y"]), m.G(b["y_next"])
+    return losses.effect_relabel_loss(b["u"], m.H(x, m.inv_X(x, x_next)[0])[0], o.per_dim)
+
+
 # ---- the baselines' terms (state-free action maps: their state argument is ignored)
 def _translated_source_action(m: TransferModel, b: Batch, prior: bool) -> torch.Tensor:
     """P(u_t), or the action prior's copy P0(u_t) (DCC's first state-map phase)."""
@@ -274,6 +281,7 @@ LOSS_TERMS: dict[str, tuple[LossTerm, str]] = {
     "effect_GP": (effect_gp_term, "effect"),
     "effect_prior_FH": (effect_prior_fh_term, "effect"),
     "effect_prior_GP": (effect_prior_gp_term, "effect"),
+    "effect_relabel_H": (effect_relabel_h_term, "effect"),
     "dcc_adversarial": (dcc_adversarial_term, "adversarial"),
     "dcc_adversarial_prior": (dcc_adversarial_prior_term, "adversarial"),
     "dynamics_cycle": (dynamics_cycle_term, "dynamics_cycle"),
@@ -413,6 +421,10 @@ class Method:
 
 # lambda2 = 0: adversarial + state cycle (Eq. 4-6) train G and F.
 STATE_PHASE = Phase("phase1 (lambda2=0)", ("adversarial", "state_cycle"), "phase1_steps", adversarial=("states",))
+# The public code's warm start: the effect terms read the hand-made joint correspondence (action_prior).
+PRIOR_WARM_START = Phase("warm start (action prior)", ("adversarial", "state_cycle", "effect_prior_FH", "effect_prior_GP"),
+                         "phase1_steps", adversarial=("states",), first_iteration_only=True)
+PRIOR_JOINT_TERMS = ("adversarial", "state_cycle", "effect_FH", "effect_prior_GP")
 
 METHODS: dict[str, Method] = {
     "ecc": Method(
@@ -433,14 +445,20 @@ METHODS: dict[str, Method] = {
         "ecc-prior",
         "ECC as the public code trains it: a warm start whose effect terms use a hand-made joint "
         "correspondence (action_prior), then all terms together with a learned H and P kept at the prior",
-        (
-            Phase("warm start (action prior)", ("adversarial", "state_cycle", "effect_prior_FH", "effect_prior_GP"),
-                  "phase1_steps", adversarial=("states",), first_iteration_only=True),
-            Phase("joint (lambda1, lambda2 > 0)", ("adversarial", "state_cycle", "effect_FH", "effect_prior_GP"), "phase2_steps",
-                  adversarial=("states",), state_lr_scale="phase2_state_lr_scale"),
-        ),
+        (PRIOR_WARM_START, Phase("joint (lambda1, lambda2 > 0)", PRIOR_JOINT_TERMS, "phase2_steps", adversarial=("states",),
+                                 state_lr_scale="phase2_state_lr_scale")),
         symmetric=True,  # P is built (and saved) but never trained: the public code keeps it at the prior
         selection_terms=("state_cycle", "effect_FH", "effect_prior_GP"),
+        needs_action_prior=True,
+    ),
+    "ecc-prior-relabel": Method(
+        "ecc-prior-relabel",
+        "ecc-prior whose joint phase adds effect relabelling on target transitions: H(G(y_t), T^inv_X(G(y_t), G(y_t+1))) "
+        "should be u_t (most useful on the target policy data of rounds)",
+        (PRIOR_WARM_START, Phase("joint + relabel", (*PRIOR_JOINT_TERMS, "effect_relabel_H"), "phase2_steps",
+                                 adversarial=("states",), state_lr_scale="phase2_state_lr_scale")),
+        symmetric=True,
+        selection_terms=("state_cycle", "effect_FH", "effect_prior_GP", "effect_relabel_H"),
         needs_action_prior=True,
     ),
     "cyclegan": Method(

@@ -122,13 +122,20 @@ def refine(maps: Any, source: DomainLike, target: DomainLike, source_data: Trans
     source_env, target_env = src.make_env("source"), tgt.make_env("target")
     refined, history = maps, []
     for k in range(r.rounds):
+        # the seeds do not depend on policy_data: an ablation row adds the very rollouts the full row does
         seed = ROUND_SEED + 1000 * k
-        added_source = policy_transitions(source_env, policy, r.episodes, seed, r.action_noise)
-        added_target = policy_transitions(CrossDomainTransferWrapper(target_env, refined), policy, r.episodes, seed + 500, r.action_noise)
-        source_data, target_data = merged(source_data, added_source), merged(target_data, added_target)
+        added_source = added_target = None
+        if r.policy_data in ("both", "source"):
+            added_source = policy_transitions(source_env, policy, r.episodes, seed, r.action_noise)
+            source_data = merged(source_data, added_source)
+        if r.policy_data in ("both", "target"):
+            added_target = policy_transitions(CrossDomainTransferWrapper(target_env, refined), policy, r.episodes, seed + 500,
+                                              r.action_noise)
+            target_data = merged(target_data, added_target)
         refined, report = fit(with_env(as_domain(source_data, "source"), src.env), with_env(as_domain(target_data, "target"), tgt.env),
                               config=round_config(config), init=refined, policy=policy, progress=progress)
-        history.append({"round": k + 1, "source_transitions_added": len(added_source), "target_transitions_added": len(added_target),
+        history.append({"round": k + 1, "source_transitions_added": len(added_source or ()),
+                        "target_transitions_added": len(added_target or ()),
                         "selection": report.selection})
         if after_round is not None:
             history[-1].update(after_round(k + 1, refined))

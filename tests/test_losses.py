@@ -114,3 +114,9 @@ def test_loss_options_pick_the_effect_loss():
     # against a prior: the mean alone for a deterministic inverse model (no sampled noise)
     prior = torch.tensor([[1.0, -1.0]])
     assert LossOptions(per_dim=False, effect="l1").effect_prior_loss(prior, inv_mean, inv_std).item() == pytest.approx(1.5)
+
+
+def test_effect_relabel_loss_is_l1_between_the_target_action_and_h_of_the_relabelled_one():
+    u, relabelled = torch.tensor([[1.0, 0.0, -1.0]]), torch.tensor([[0.5, 0.5, -1.0]])  # |.|_1 = 1.0 over 3 dims
+    assert losses.effect_relabel_loss(u, relabelled).item() == pytest.approx(1.0)
+    assert losses.effect_relabel_loss(u, relabelled, per_dim=True).item() == pytest.approx(1.0 / 3)

@@ -66,3 +66,48 @@ def test_fit_with_rounds_refines_on_rollouts_of_both_robots():
                               collect_random(TARGET_ID, 5, seed=1, progress=False), PointMassController(), once, progress=False,
                               after_round=lambda k, m: seen.append((k, m)) or {"hook": k})
     assert [k for k, _ in seen] == [1] and seen[0][1] is refined and history[0]["hook"] == 1 and refined is not maps
+
+
+def test_relabel_term_reads_its_equation_and_vanishes_when_h_gives_back_u():
+    import torch
+
+    from morphtransfer import losses
+    from morphtransfer.methods import LOSS_TERMS, LossOptions, get_method
+    from tests.helpers import spaces
+
+    (obs, act), (tobs, tact) = spaces(SOURCE_ID), spaces(TARGET_ID)
+    config = tiny_config("method=ecc-prior-relabel")
+    torch.manual_seed(0)
+    m = get_method("ecc-prior-relabel").build(obs.shape[0], act.low, act.high, tobs.shape[0], tact.low, tact.high, config.nets,
+                                              config.action_prior)
+    g = torch.Generator().manual_seed(1)
+    y, y_next = torch.randn(1, 8, tobs.shape[0], generator=g), torch.randn(1, 8, tobs.shape[0], generator=g)
+    u = torch.rand(1, 8, tact.shape[0], generator=g) * 2 - 1
+    term, weight = LOSS_TERMS["effect_relabel_H"]
+    x, x_next = m.G(y), m.G(y_next)
+    relabelled = m.H(x, m.inv_X(x, x_next)[0])[0]  # H of the source action the translated transition shows
+    value = term(m, {"y": y, "u": u, "y_next": y_next}, LossOptions())
+    assert weight == "effect" and value.item() == pytest.approx(losses.l1(u, relabelled, per_dim=True).item()) and value.item() > 0
+    assert term(m, {"y": y, "u": relabelled.detach(), "y_next": y_next}, LossOptions()).item() == pytest.approx(0.0, abs=1e-7)
+    assert "effect_relabel_H" in get_method("ecc-prior-relabel").phases[-1].terms
+    assert "effect_relabel_H" not in get_method("ecc-prior").phases[-1].terms
+
+
+@pytest.mark.parametrize("policy_data, added", [("none", (0, 0)), ("target", (0, 1)), ("source", (1, 0))])
+def test_a_round_adds_the_rollouts_its_policy_data_names(policy_data, added):
+    import dataclasses
+
+    from morphtransfer.config import RoundsConfig
+    from morphtransfer.rounds import refine
+
+    with pytest.raises(ValueError, match="rounds.policy_data"):
+        RoundsConfig(policy_data="all")
+    config = tiny_config("method=ecc-prior-relabel", "train.iterations=1", "train.phase1_steps=10", "train.phase2_steps=10",
+                         "inverse_dynamics.steps=10")
+    maps, _ = fit(SOURCE_ID, TARGET_ID, config=config, progress=False)
+    once = dataclasses.replace(config, rounds=RoundsConfig(rounds=1, episodes=2, steps=10, inverse_dynamics_steps=10,
+                                                           policy_data=policy_data))
+    _, history = refine(maps, SOURCE_ID, TARGET_ID, collect(SOURCE_ID, 5, progress=False), collect(TARGET_ID, 5, seed=1, progress=False),
+                        PointMassController(), once, progress=False)
+    steps = gym.make(SOURCE_ID).spec.max_episode_steps
+    assert (history[0]["source_transitions_added"], history[0]["target_transitions_added"]) == (2 * steps * added[0], 2 * steps * added[1])
