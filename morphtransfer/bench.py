@@ -121,6 +121,8 @@ class Run:
             del config["selection"]["record"]
         if not full.rounds.rounds:  # no policy-data rounds: likewise
             del config["rounds"]
+        if not full.train.ema_decay:  # no weight averaging: likewise
+            del config["train"]["ema_decay"]
         ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": config,
                  "criterion": self.criterion}  # the config holds the method
         if self.method == HANDMADE:  # only the maps and the evaluation decide it

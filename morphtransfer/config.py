@@ -316,6 +316,11 @@ class TrainConfig:
             as the paper; ``"l1"``: as the public code, deterministic inverse models
             (trained with L1 on their mean) and the L1 distance between their mean
             and the action map's mean.
+        ema_decay: 0 (off), or the decay of an exponential moving average of the maps'
+            weights (F, G, H, P) over the steps of the selecting phase: its checkpoints
+            score and keep the averaged maps instead of the last step's. Adversarial
+            training moves the maps' transfer a lot from one checkpoint to the next; the
+            average smooths that (time constant ``1 / (1 - ema_decay)`` steps).
         fused_adam: every optimiser of the fit as torch's fused Adam kernel: the same
             update, rounded differently; faster where the per-tensor update overhead
             counts (benchmarks/RESULTS.md). Off by default, so that the committed
@@ -338,9 +343,11 @@ class TrainConfig:
     effect_loss: str = "kl"
     threads: int = 1  # torch threads (0: torch's default); 1 measured best beside other work (benchmarks/RESULTS.md)
     fused_adam: bool = False
+    ema_decay: float = 0.0
 
     def __post_init__(self) -> None:
         _check_range("train.iterations", self.iterations, 1)
+        _check_range("train.ema_decay", self.ema_decay, 0, 1, high_open=True)
         _check_range("train.phase1_steps", self.phase1_steps, 0)
         _check_range("train.phase2_steps", self.phase2_steps, 0)
         _check_range("train.batch_size", self.batch_size, 1)

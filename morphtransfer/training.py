@@ -13,6 +13,7 @@ every ``log_every`` steps, which is also when non-finite losses are caught.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import time
@@ -203,6 +204,38 @@ def _pretrain(model: InverseDynamics | ForwardModel, loss: Callable[[dict[str, t
     return [{"history": h, "grad_steps_per_s": rate, "members": len(seeds)} for h in history]
 
 
+class ParameterAverage:
+    """An exponential moving average of parameters: ``avg <- decay * avg + (1 - decay) * param`` at each :meth:`update`.
+
+    Elementwise, so the members of a batched model are averaged each on its own.
+    :meth:`swapped_in` puts the average into the parameters for a while (to score or
+    snapshot the averaged model) and puts the trained values back afterwards.
+    """
+
+    def __init__(self, params: Sequence[torch.nn.Parameter], decay: float):
+        if not 0.0 <= decay < 1.0:
+            raise ValueError(f"decay must satisfy 0 <= decay < 1, got {decay!r}")
+        self.params, self.decay = list(params), decay
+        self.average = [p.detach().clone() for p in self.params]
+
+    @torch.no_grad()
+    def update(self) -> None:
+        torch._foreach_lerp_(self.average, [p.detach() for p in self.params], 1.0 - self.decay)
+
+    @contextlib.contextmanager
+    def swapped_in(self):
+        trained = [p.detach().clone() for p in self.params]
+        with torch.no_grad():
+            for p, a in zip(self.params, self.average):
+                p.copy_(a)
+        try:
+            yield
+        finally:
+            with torch.no_grad():
+                for p, t in zip(self.params, trained):
+                    p.copy_(t)
+
+
 def unpaired_criterion(model: TransferModel, method: Method, batch: Batch, options: LossOptions) -> float:
     """Reward-free selection score of a one-member model (lower is better): held-out cycle + effect losses."""
     was_training = model.training
@@ -349,6 +382,7 @@ def fit_maps(
                     best_state[key][k] = state[key][k]
 
     held = {"state_maps": model.state_map_parameters(), "action_maps": model.action_map_parameters()}
+    average: ParameterAverage | None = None  # of the maps over the selecting phase (train.ema_decay)
     for iteration in range(train.iterations):
         for phase_index, phase in enumerate(method.phases):
             if (phase.first_iteration_only and iteration > 0) or (phase.after_first_iteration and iteration == 0):
@@ -359,6 +393,8 @@ def fit_maps(
             label = f"iter {iteration + 1}/{train.iterations} {phase.name}"
             scale = float(getattr(train, phase.state_lr_scale)) if phase.state_lr_scale else 1.0
             opt_maps.param_groups[0]["lr"] = train.lr_maps * scale  # group 0: F and G
+            if selects and train.ema_decay:  # averaged from where the phase starts
+                average = ParameterAverage(model.state_map_parameters() + model.action_map_parameters(), train.ema_decay)
             bar = tqdm(total=steps, desc=label, disable=not progress, dynamic_ncols=True)
             pending: list[torch.Tensor] = []
             start = time.perf_counter()
@@ -376,6 +412,8 @@ def fit_maps(
                 for p in frozen:  # held maps: no update and no change to their Adam moments
                     p.grad = None
                 opt_maps.step()
+                if average is not None and selects:
+                    average.update()
                 pending.append(torch.stack([loss.detach(), *(p.detach() for p in parts.values())]))  # [terms + 1, members]
                 global_step += 1
                 last = step + 1 == steps
@@ -398,7 +436,11 @@ def fit_maps(
                         reports[k].history.append(record)
                     bar.set_postfix({n: f"{v:.3g}" for n, v in zip(names, values[:, 0].tolist())})
                 if selects and ((step + 1) % train.select_every == 0 or last):
-                    consider(label)
+                    if average is not None:
+                        with average.swapped_in():  # the averaged maps are scored and kept
+                            consider(label)
+                    else:
+                        consider(label)
             bar.close()
             elapsed = time.perf_counter() - start
             rate = steps / max(elapsed, 1e-9)
@@ -409,7 +451,8 @@ def fit_maps(
             if progress:
                 print(f"{label}: {rate:.0f} grad steps/s, {throughput['transitions_per_s']:.0f} transitions/s ({len(seeds)} seed(s))")
 
-    if selection.criterion != "last" and any(b["at"] is not None for b in best):
+    # "last" keeps the model as it ends, unless it is averaged: then the last checkpoint's average
+    if (selection.criterion != "last" or average is not None) and any(b["at"] is not None for b in best):
         model.load_state_dict(best_state)
     for k, report in enumerate(reports):
         report.selection = {"criterion": selection.criterion, "uses_target_reward": selection.criterion == "target-return",
@@ -420,4 +463,6 @@ def fit_maps(
             report.selection["best_realism"] = best[k]["score"]
         if selection.record:  # scored into the history only; "target-return" there read target rewards but chose nothing
             report.selection["recorded"] = list(selection.record)
+        if average is not None:
+            report.selection["ema_decay"] = train.ema_decay
     return reports

@@ -42,3 +42,38 @@ def test_l1_effect_loss_uses_deterministic_inverse_models(synthetic_data, method
 def test_unknown_effect_loss_is_refused():
     with pytest.raises(ValueError, match="train.effect_loss: 'mse' is not one of 'kl', 'l1'"):
         tiny_config("train.effect_loss=mse")
+
+
+def test_parameter_average_is_the_exponential_moving_average_and_swaps_back():
+    from morphtransfer.training import ParameterAverage
+
+    p = torch.nn.Parameter(torch.tensor([0.0, 2.0]))
+    average = ParameterAverage([p], decay=0.5)
+    with torch.no_grad():
+        p.copy_(torch.tensor([1.0, 2.0]))
+    average.update()  # 0.5 * 0 + 0.5 * 1; 2 stays 2
+    with torch.no_grad():
+        p.copy_(torch.tensor([3.0, 0.0]))
+    average.update()  # 0.5 * 0.5 + 0.5 * 3 = 1.75; 0.5 * 2 + 0.5 * 0 = 1
+    with average.swapped_in():
+        assert p.tolist() == pytest.approx([1.75, 1.0])
+    assert p.tolist() == [3.0, 0.0]  # the trained values are back
+    with pytest.raises(ValueError, match="decay"):
+        ParameterAverage([p], decay=1.0)
+
+
+def test_ema_keeps_the_averaged_maps_and_does_not_change_training(synthetic_data):
+    source, target = synthetic_data
+    with pytest.raises(ValueError, match="train.ema_decay"):
+        tiny_config("train.ema_decay=1")
+    runs = {}
+    for decay in (0.0, 0.9):
+        runs[decay] = fit(source, target, config=tiny_config("selection.criterion=last", f"train.ema_decay={decay}"), progress=False)
+    (raw, raw_report), (averaged, averaged_report) = runs[0.0], runs[0.9]
+    losses_of = lambda r: [h["total"] for h in r.history if "total" in h]  # noqa: E731
+    assert losses_of(raw_report) == losses_of(averaged_report)  # the average is kept beside training, not fed back
+    assert averaged_report.selection["ema_decay"] == 0.9 and "ema_decay" not in raw_report.selection
+    for name in ("F", "G", "H"):
+        a, b = getattr(raw.model, name).state_dict(), getattr(averaged.model, name).state_dict()
+        assert not all(torch.equal(a[k], b[k]) for k in a), name  # the averaged maps, not the last step's
+    assert all(torch.equal(raw.model.inv_X.state_dict()[k], v) for k, v in averaged.model.inv_X.state_dict().items())
