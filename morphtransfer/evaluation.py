@@ -29,6 +29,9 @@ class Policy(Protocol):
 
 # act(observations (n, d), their episode indices, the envs they run in) -> (actions (n, k), per-row extras or None)
 ActFn = Callable[[np.ndarray, list[int], list[gym.Env]], tuple[np.ndarray, list[Any] | None]]
+# on_step(episode, observation after the step, info, terminated) and on_reset(episode, first observation, info)
+StepFn = Callable[[int, np.ndarray, dict[str, Any], bool], None]
+ResetFn = Callable[[int, np.ndarray, dict[str, Any]], None]
 
 
 def env_copies(env: gym.Env, num_envs: int, make_env: Callable[[], gym.Env] | None) -> list[gym.Env]:
@@ -44,12 +47,15 @@ def env_copies(env: gym.Env, num_envs: int, make_env: Callable[[], gym.Env] | No
 
 
 def run_episodes(envs: Sequence[gym.Env], act: ActFn, episodes: int, seed: int, progress: bool = False,
-                 desc: str = "evaluate", on_step: Callable[[int, dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:
+                 desc: str = "evaluate", on_step: StepFn | None = None, on_reset: ResetFn | None = None,
+                 max_steps: int | None = None) -> list[dict[str, Any]]:
     """Run ``episodes`` episodes on ``envs`` side by side; episode ``k`` is reset with seed ``seed + k``.
 
     ``act`` gets the observations of every running episode at once (with their episode
     indices and envs); each env's action space is seeded with its episode's seed at reset, for
-    random actions. ``on_step(k, info)`` sees every step's info. Returns one record per
+    random actions. ``on_reset(k, obs, info)`` sees each episode's first observation and
+    ``on_step(k, obs, info, terminated)`` every step's outcome. ``max_steps`` ends an
+    episode after that many steps (``None``: when the env ends it). Returns one record per
     episode, in episode order: ``return``, ``length``, ``steps`` (the per-step extras
     ``act`` returned, if any) and, where the env's ``info`` has ``is_success`` (the arm
     tasks), ``success``: its value at the episode's last step.
@@ -62,9 +68,11 @@ def run_episodes(envs: Sequence[gym.Env], act: ActFn, episodes: int, seed: int, 
     def start(slot: int) -> None:
         k = next(queue, None)
         if k is not None:
-            obs, _ = envs[slot].reset(seed=seed + k)
+            obs, info = envs[slot].reset(seed=seed + k)
             envs[slot].action_space.seed(seed + k)
             running[slot] = (k, obs)
+            if on_reset is not None:
+                on_reset(k, obs, info)
 
     for slot in range(min(len(envs), episodes)):
         start(slot)
@@ -79,10 +87,10 @@ def run_episodes(envs: Sequence[gym.Env], act: ActFn, episodes: int, seed: int, 
             if extras is not None:
                 records[k]["steps"].append(extras[row])
             if on_step is not None:
-                on_step(k, info)
+                on_step(k, obs, info, terminated)
             if "is_success" in info:
                 records[k]["success"] = bool(info["is_success"])
-            if terminated or truncated:
+            if terminated or truncated or (max_steps is not None and records[k]["length"] >= max_steps):
                 del running[slot]
                 bar.update(1)
                 start(slot)
@@ -188,7 +196,7 @@ def evaluate_in_env(env: gym.Env, policy: Policy | None, episodes: int = 10, see
 
     at_bounds: list[float] = []
 
-    def on_step(k: int, info: dict[str, Any]) -> None:
+    def on_step(k: int, obs: np.ndarray, info: dict[str, Any], terminated: bool) -> None:
         if "target_action" in info:
             at_bounds.append(_at_bounds(info["target_action"], env.unwrapped.action_space))
 

@@ -26,49 +26,55 @@ ROUND_SEED = 70_000
 
 
 def policy_transitions(env: gym.Env, policy: Any, episodes: int, seed: int = 0, action_noise: float = 0.0,
-                       max_episode_steps: int | None = None) -> Transitions:
+                       max_episode_steps: int | None = None, num_envs: int = 1,
+                       make_env: Callable[[], gym.Env] | None = None) -> Transitions:
     """Transitions of ``policy`` acting in ``env`` for ``episodes`` episodes (episode ``i`` seeded ``seed + i``).
 
     ``action_noise``: Gaussian noise added to each action, as a fraction of the action
-    box's half-range (then clipped to the box), for coverage around the policy's path.
-    Through a :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` the transitions
-    are the raw target ones (y_t, u_t, y_t+1) that the transferred policy made; the
-    rewards are never read.
+    box's half-range (then clipped to the box), for coverage around the policy's path;
+    episode ``i`` draws it from its own generator seeded ``seed + i``. Through a
+    :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` the transitions are the raw
+    target ones (y_t, u_t, y_t+1) that the transferred policy made; the rewards are never
+    read. ``num_envs``/``make_env``: episodes side by side, as in
+    :func:`~morphtransfer.evaluation.evaluate_transfer` (the same transitions).
     """
+    from morphtransfer.evaluation import env_copies, predict_batch, run_episodes
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
     space = env.action_space
     assert isinstance(space, gym.spaces.Box)
     half = (space.high - space.low) / 2.0
-    rows: dict[str, list] = {"obs": [], "actions": [], "next_obs": [], "episode": [], "terminated": []}
-    from morphtransfer.wrapper import CrossDomainTransferWrapper
-
     raw = isinstance(env, CrossDomainTransferWrapper)  # record what the target robot saw and did
-    for i in range(episodes):
-        obs, info = env.reset(seed=seed + i)
-        rng = np.random.default_rng(seed + i)
-        current = info["target_obs"] if raw else obs
-        steps = 0
-        while True:
-            action, _ = policy.predict(obs, deterministic=True)
-            action = np.asarray(action, dtype=np.float64)
-            if action_noise:
-                action = action + action_noise * half * rng.standard_normal(action.shape)
-            action = np.clip(action, space.low, space.high).astype(np.float32)
-            obs, _, terminated, truncated, info = env.step(action)
-            following = info["target_obs"] if raw else obs
-            rows["obs"].append(current)
-            rows["actions"].append(info["target_action"] if raw else action)
-            rows["next_obs"].append(following)
-            rows["episode"].append(i)
-            rows["terminated"].append(terminated)
-            current, steps = following, steps + 1
-            if terminated or truncated or (max_episode_steps is not None and steps >= max_episode_steps):
-                break
+    rows: dict[int, list[tuple]] = {}  # episode -> its transitions, in order
+    current: dict[int, np.ndarray] = {}
+    chosen: dict[int, np.ndarray] = {}
+    noise: dict[int, np.random.Generator] = {}
+
+    def on_reset(k: int, obs: np.ndarray, info: dict[str, Any]) -> None:
+        current[k], rows[k], noise[k] = (info["target_obs"] if raw else obs), [], np.random.default_rng(seed + k)
+
+    def act(obs: np.ndarray, ks: list[int], _: list[gym.Env]) -> tuple[np.ndarray, None]:
+        actions = predict_batch(policy, obs, deterministic=True).astype(np.float64)
+        if action_noise:
+            actions = actions + action_noise * half * np.stack([noise[k].standard_normal(space.shape) for k in ks])
+        actions = np.clip(actions, space.low, space.high).astype(np.float32)
+        chosen.update(zip(ks, actions))
+        return actions, None
+
+    def on_step(k: int, obs: np.ndarray, info: dict[str, Any], terminated: bool) -> None:
+        following = info["target_obs"] if raw else obs
+        rows[k].append((current[k], info["target_action"] if raw else chosen[k], following, terminated))
+        current[k] = following
+
+    run_episodes(env_copies(env, min(num_envs, episodes), make_env), act, episodes, seed, on_step=on_step, on_reset=on_reset,
+                 max_steps=max_episode_steps)
+    steps = [(k, *t) for k in range(episodes) for t in rows[k]]
     observation_space = env.maps.target_observation_space if raw else env.observation_space  # type: ignore[attr-defined]
     action_space = env.maps.target_action_space if raw else space  # type: ignore[attr-defined]
     meta = {"env": str(env), "policy": type(policy).__name__, "episodes": episodes, "seed": seed, "action_noise": action_noise,
             "observation_space": box_dict(observation_space), "action_space": box_dict(action_space)}
-    return Transitions(np.asarray(rows["obs"], np.float32), np.asarray(rows["actions"], np.float32),
-                       np.asarray(rows["next_obs"], np.float32), np.asarray(rows["episode"]), np.asarray(rows["terminated"]), meta)
+    column = lambda i, dtype=np.float32: np.asarray([t[i] for t in steps], dtype)  # noqa: E731
+    return Transitions(column(1), column(2), column(3), column(0, np.int64), column(4, bool), meta)
 
 
 def merged(data: Transitions, added: Transitions) -> Transitions:
