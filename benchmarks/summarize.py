@@ -7,7 +7,7 @@
 Inputs: ``results/*/results.json`` (what ``morphtransfer transfer PAIR --seed S --out
 results/NAME`` wrote), ``results/batched/*/`` (``--seeds 0-4``), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
 ``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``), ``results/synthetic/discovery.json``
-(``benchmarks/discover_pairing.py``). A table sits in a
+(``benchmarks/discover_pairing.py``), ``results/rounds/*.json`` (``benchmarks/rounds_study.py``). A table sits in a
 Markdown file between ``<!-- summarize:NAME -->`` and ``<!-- /summarize -->``.
 """
 
@@ -147,8 +147,42 @@ def discovery_table() -> list[str]:
     return out
 
 
-TABLES = {"batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
-FILES = [REPO / "README.md", RESULTS / "README.md"]
+#: a rounds study's row: (method, rounds.policy_data) -> label
+ROUND_ROWS = {("ecc-prior", "both"): "rounds: policy data of both robots", ("ecc-prior", "none"): "refinement alone (no policy data)",
+              ("ecc-prior", "source"): "rounds: source policy data only", ("ecc-prior", "target"): "rounds: target policy data only",
+              ("ecc-prior-relabel", "both"): "rounds + effect relabelling"}
+
+
+def _round_runs() -> dict[tuple[str, str], dict[int, dict]]:
+    """``results/rounds/*.json`` (benchmarks/rounds_study.py) by (pair, row), then seed."""
+    rows: dict[tuple[str, str], dict[int, dict]] = defaultdict(dict)
+    for path in sorted((RESULTS / "rounds").glob("*.json")):
+        for run in json.loads(path.read_text())["runs"]:
+            key = (run.get("method", "ecc-prior"), run["rounds"].get("policy_data", "both"))  # runs before either option: the defaults
+            rows[run["pair"], ROUND_ROWS.get(key, f"{key[0]}, policy data {key[1]}")][run["seed"]] = run
+    return rows
+
+
+def _mean_std(values: list[float]) -> str:
+    return f"{statistics.mean(values):.1f} ± {statistics.pstdev(values):.1f}"
+
+
+def rounds_table() -> list[str]:
+    """Policy-data rounds and their ablation rows: per seed the return before and after each round; over seeds."""
+    out = ["| pair | row | seeds | per seed: before → after rounds 1 / 2 / 3 | before, over seeds | after the last round, over seeds | "
+           "worst seed / mean after the last round |", "|---|---|---|---|---|---|---|"]
+    for (pair, row), runs in sorted(_round_runs().items(), key=lambda kv: (kv[0][0], list(ROUND_ROWS.values()).index(kv[0][1])
+                                                                          if kv[0][1] in ROUND_ROWS.values() else 99)):
+        seeds = sorted(runs)
+        per_seed = "; ".join(f"{s}: {runs[s]['return_before']:.1f} → " + " / ".join(f"{v:.1f}" for v in runs[s]["returns"]) for s in seeds)
+        before, last = [runs[s]["return_before"] for s in seeds], [runs[s]["returns"][-1] for s in seeds]
+        worst = f"{min(last) / statistics.mean(last):.2f}" if statistics.mean(last) > 0 else "-"
+        out.append(f"| {pair} | {row} | {len(seeds)} | {per_seed} | {_mean_std(before)} | {_mean_std(last)} | {worst} |")
+    return out
+
+
+TABLES = {"rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
+FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 
 
