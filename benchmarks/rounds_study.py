@@ -8,7 +8,8 @@ Each RUN_FOLDER holds a fitted ``model.pt`` and its ``results.json`` (the commit
 ``--episodes`` episodes of it), then ``--rounds`` rounds of :func:`morphtransfer.rounds.refine`
 (the run's config with ``rounds.*`` as given, and ``--method``'s loss terms if given) run
 one after another; after each, the
-transferred policy is evaluated on the run's evaluation episodes. The refinements read no
+transferred policy is evaluated on the run's evaluation episodes, and scored reward-free
+(state realism and the closed-loop effect error, on the selection's rollout episodes). The refinements read no
 target reward; the evaluation reads it to report the return, as every results table does.
 """
 
@@ -24,7 +25,7 @@ import torch
 
 import morphtransfer_envs
 from morphtransfer import zoo
-from morphtransfer.config import ROUND_POLICY_DATA, RoundsConfig, dataset_seeds
+from morphtransfer.config import ROUND_POLICY_DATA, RoundsConfig, dataset_seeds, load_transfer_config
 from morphtransfer.data import collect
 from morphtransfer.evaluation import evaluate_transfer
 from morphtransfer.methods import METHODS
@@ -41,6 +42,21 @@ def evaluated(pair, maps, policy, config) -> float:
                              make_env=lambda: gym.make(pair.target_id), progress=False)["return_mean"]
 
 
+def reward_free_scores(pair, maps, policy, config, source_states) -> dict:
+    """The reward-free scores of the maps on rollouts the evaluation never runs: realism and the closed-loop effect error."""
+    import gymnasium as gym
+
+    from morphtransfer.evaluation import state_realism, visited_states
+    from morphtransfer.pairing import closed_loop_effect_error
+
+    # the pair's current selection settings (its realism_drop), whatever the committed run's config said
+    sel, seed = load_transfer_config(pair.config).selection, config.eval.seed + 7919  # the selection's rollout episodes
+    wrapped = CrossDomainTransferWrapper(gym.make(pair.target_id), maps)
+    translated = visited_states(wrapped, policy, episodes=sel.realism_episodes, seed=seed)
+    return {"realism": state_realism(translated, source_states, drop=sel.realism_drop or None),
+            "closed_loop_effect_error": closed_loop_effect_error(maps, gym.make(pair.target_id), policy, sel.realism_episodes, seed)}
+
+
 def study(folder: Path, rounds: RoundsConfig, episodes: int | None, method: str | None = None) -> dict:
     import gymnasium as gym
 
@@ -55,18 +71,26 @@ def study(folder: Path, rounds: RoundsConfig, episodes: int | None, method: str 
     source = collect(pair.source_id, n, seed=source_seed, workers=config.data.workers, progress=False)
     target = collect(pair.target_id, n, seed=target_seed, workers=config.data.workers, progress=False)
     before = evaluated(pair, maps, policy, config)
+    from morphtransfer.evaluation import visited_states
+
+    source_states = visited_states(gym.make(pair.source_id), policy, episodes=config.selection.realism_episodes,
+                                   seed=config.eval.seed + 7919)
+    scores_before = reward_free_scores(pair, maps, policy, config, source_states)
     clock = [time.time()]
 
     def after_round(k: int, refined) -> dict:
         value = evaluated(pair, refined, policy, config)  # the study's evaluation: the refinement read no reward
-        print(f"{folder.name}: round {k}: return {value:.1f} (before the rounds {before:.1f})", flush=True)
+        scores = reward_free_scores(pair, refined, policy, config, source_states)
+        print(f"{folder.name}: round {k}: return {value:.1f} (before the rounds {before:.1f}); {scores}", flush=True)
         seconds, clock[0] = time.time() - clock[0], time.time()
-        return {"return_mean": value, "seconds": round(seconds, 1)}
+        return {"return_mean": value, **scores, "seconds": round(seconds, 1)}
 
     _, per_round = refine(maps, pair.source_id, pair.target_id, source, target, policy, config, progress=False, after_round=after_round)
-    return {"folder": str(folder), "pair": pair.name, "seed": config.seed, "method": config.method, "random_episodes": n,
+    parts = folder.resolve().parts
+    folder_name = str(Path(*parts[parts.index("results"):])) if "results" in parts else str(folder)  # as committed
+    return {"folder": folder_name, "pair": pair.name, "seed": config.seed, "method": config.method, "random_episodes": n,
             "rounds": dataclasses.asdict(rounds),
-            "committed_return": record["transfer"]["return_mean"], "return_before": before,
+            "committed_return": record["transfer"]["return_mean"], "return_before": before, "scores_before": scores_before,
             "returns": [r["return_mean"] for r in per_round], "per_round": per_round, "seconds": round(time.time() - start, 1)}
 
 
