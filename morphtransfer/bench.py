@@ -123,6 +123,8 @@ class Run:
             del config["rounds"]
         if not full.train.ema_decay:  # no weight averaging: likewise
             del config["train"]["ema_decay"]
+        if full.train.adversarial_data == "all":  # the loop's behaviour before the option
+            del config["train"]["adversarial_data"]
         ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": config,
                  "criterion": self.criterion}  # the config holds the method
         if self.method == HANDMADE:  # only the maps and the evaluation decide it

@@ -321,6 +321,14 @@ class TrainConfig:
             score and keep the averaged maps instead of the last step's. Adversarial
             training moves the maps' transfer a lot from one checkpoint to the next; the
             average smooths that (time constant ``1 / (1 - ema_decay)`` steps).
+        adversarial_data: which transitions the adversarial terms and the discriminators
+            see: ``"all"``, or ``"random"``, the random-action ones alone, leaving out the
+            policy rollouts that rounds add (:mod:`morphtransfer.rounds`). Both robots'
+            random data are made the same way, their policy data are not (the
+            transferred policy is not yet the source's), so matching the distributions
+            of the latter pulls G towards the source's states whatever the target does.
+            The per-transition terms (cycle, effect, relabelling) and the inverse models
+            see all. Without added data the two are the same.
         fused_adam: every optimiser of the fit as torch's fused Adam kernel: the same
             update, rounded differently; faster where the per-tensor update overhead
             counts (benchmarks/RESULTS.md). Off by default, so that the committed
@@ -344,10 +352,12 @@ class TrainConfig:
     threads: int = 1  # torch threads (0: torch's default); 1 measured best beside other work (benchmarks/RESULTS.md)
     fused_adam: bool = False
     ema_decay: float = 0.0
+    adversarial_data: str = "all"
 
     def __post_init__(self) -> None:
         _check_range("train.iterations", self.iterations, 1)
         _check_range("train.ema_decay", self.ema_decay, 0, 1, high_open=True)
+        _check_choice("train.adversarial_data", self.adversarial_data, ADVERSARIAL_DATA)
         _check_range("train.phase1_steps", self.phase1_steps, 0)
         _check_range("train.phase2_steps", self.phase2_steps, 0)
         _check_range("train.batch_size", self.batch_size, 1)
@@ -470,6 +480,8 @@ class ActionPriorConfig:
         return bool(self.source_to_target or self.target_to_source)
 
 
+#: which transitions the adversarial terms see (:attr:`TrainConfig.adversarial_data`)
+ADVERSARIAL_DATA = ("all", "random")
 #: whose policy rollouts a round adds to the unpaired data (:attr:`RoundsConfig.policy_data`)
 ROUND_POLICY_DATA = ("both", "source", "target", "none")
 

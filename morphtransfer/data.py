@@ -104,6 +104,11 @@ class Transitions:
     def n_episodes(self) -> int:
         return int(len(np.unique(self.episode)))
 
+    @property
+    def added_episodes(self) -> np.ndarray:
+        """Mask of the transitions added to random-action data (policy rollouts, ``morphtransfer.rounds.merged``)."""
+        return np.isin(self.episode, np.asarray(self.meta.get("added_episodes", []), dtype=self.episode.dtype))
+
     def split(self, holdout_fraction: float, seed: int = 0) -> tuple[Transitions, Transitions]:
         """Split by whole episodes into (train, held-out); both keep this normaliser."""
         episodes = np.unique(self.episode)

@@ -510,9 +510,18 @@ def get_method(name: str) -> Method:
     return METHODS[name]
 
 
+#: Terms that match distributions (of translated states or actions against real ones): with
+#: ``train.adversarial_data: random`` they read the random-action batch alone.
+ADVERSARIAL_TERMS = frozenset({"adversarial", "dcc_adversarial", "dcc_adversarial_prior", "action_adversarial"})
+
+
 def weighted_loss(method_phase: Phase, model: TransferModel, batch: Batch, weights: LossWeights,
-                  options: LossOptions) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-    """Sum of a phase's weighted terms, and each term's (unweighted) value."""
-    parts = {name: LOSS_TERMS[name][0](model, batch, options) for name in method_phase.terms}
+                  options: LossOptions, adversarial_batch: Batch | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """Sum of a phase's weighted terms, and each term's (unweighted) value.
+
+    ``adversarial_batch``: the batch the :data:`ADVERSARIAL_TERMS` read (``None``: ``batch``).
+    """
+    read = lambda name: adversarial_batch if adversarial_batch is not None and name in ADVERSARIAL_TERMS else batch  # noqa: E731
+    parts = {name: LOSS_TERMS[name][0](model, read(name), options) for name in method_phase.terms}
     total = sum(getattr(weights, LOSS_TERMS[name][1]) * value for name, value in parts.items())
     return total, parts  # type: ignore[return-value]

@@ -78,12 +78,17 @@ def policy_transitions(env: gym.Env, policy: Any, episodes: int, seed: int = 0, 
 
 
 def merged(data: Transitions, added: Transitions) -> Transitions:
-    """``data`` with ``added``'s transitions after it, as episodes of their own; ``data``'s normaliser is kept."""
+    """``data`` with ``added``'s transitions after it, as episodes of their own; ``data``'s normaliser is kept.
+
+    The added episodes are listed in ``meta["added_episodes"]`` (:attr:`Transitions.added_episodes`),
+    so that terms that match distributions can leave them out (``train.adversarial_data``).
+    """
     if data.obs.shape[1:] != added.obs.shape[1:] or data.actions.shape[1:] != added.actions.shape[1:]:
         raise ValueError(f"cannot add transitions of dims {added.obs.shape[1:]}/{added.actions.shape[1:]} to data of "
                          f"{data.obs.shape[1:]}/{data.actions.shape[1:]}")
     offset = int(data.episode.max()) + 1 if len(data) else 0
-    meta = {**data.meta, "added": [*data.meta.get("added", []), {k: v for k, v in added.meta.items() if "space" not in k}]}
+    meta = {**data.meta, "added": [*data.meta.get("added", []), {k: v for k, v in added.meta.items() if "space" not in k}],
+            "added_episodes": [*data.meta.get("added_episodes", []), *(int(e) + offset for e in np.unique(added.episode))]}
     return Transitions(np.concatenate([data.obs, added.obs]), np.concatenate([data.actions, added.actions]),
                        np.concatenate([data.next_obs, added.next_obs]), np.concatenate([data.episode, added.episode + offset]),
                        np.concatenate([data.terminated, added.terminated]), meta, data.normalizer)

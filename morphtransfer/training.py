@@ -334,6 +334,15 @@ def fit_maps(
     generators = [torch.Generator().manual_seed(s + 2) for s in seeds]
     sample_x = MemberSampler(sx, train.batch_size, generators, state_keys)
     sample_y = MemberSampler(ty, train.batch_size, generators, {"y": target_norms, "y_next": target_norms})
+    # The adversarial terms' own batches of random-action transitions, where rounds added policy data (own streams).
+    sample_adversarial = None
+    if train.adversarial_data == "random" and any(d.added_episodes.any() for d in [*sources, *targets]):
+        random_rows = lambda tensors, data: {k: v[torch.from_numpy(~data.added_episodes)] for k, v in tensors.items()}  # noqa: E731
+        adversarial_generators = [torch.Generator().manual_seed(s + 5) for s in seeds]
+        x_random = MemberSampler([random_rows(t, d) for t, d in zip(sx, sources)], train.batch_size, adversarial_generators, state_keys)
+        y_random = MemberSampler([random_rows(t, d) for t, d in zip(ty, targets)], train.batch_size, adversarial_generators,
+                                 {"y": target_norms, "y_next": target_norms})
+        sample_adversarial = lambda: {**x_random(), **y_random()}  # noqa: E731
     del sx, ty, target_data  # the samplers hold what training reads
     opt_maps = torch.optim.Adam(
         [{"params": model.state_map_parameters()}, {"params": model.action_map_parameters()}],
@@ -400,13 +409,14 @@ def fit_maps(
             start = time.perf_counter()
             for step in range(steps):
                 batch = {**sample_x(), **sample_y()}
+                adversarial_batch = sample_adversarial() if sample_adversarial is not None and phase.adversarial else None
                 if phase.adversarial:
-                    d_loss = discriminators_loss(phase.adversarial, model, batch, options)
+                    d_loss = discriminators_loss(phase.adversarial, model, adversarial_batch or batch, options)
                     opt_disc.zero_grad(set_to_none=True)
                     d_loss.sum().backward()
                     opt_disc.step()
                 batch.update(member_noise(phase.terms, train.batch_size))
-                loss, parts = weighted_loss(phase, model, batch, train.weights, options)
+                loss, parts = weighted_loss(phase, model, batch, train.weights, options, adversarial_batch)
                 opt_maps.zero_grad(set_to_none=True)
                 loss.sum().backward()
                 for p in frozen:  # held maps: no update and no change to their Adam moments

@@ -130,3 +130,19 @@ def test_baselines_act_through_the_wrapper_and_reload(method, data, tmp_path):
     x, a = source.obs[:16], source.actions[:16]
     assert np.array_equal(again.translate_action(x, a), maps.translate_action(x, a))
     assert np.array_equal(again.translate_observation(target.obs[:16]), maps.translate_observation(target.obs[:16]))
+
+
+def test_weighted_loss_gives_the_adversarial_terms_their_own_batch():
+    from morphtransfer.config import LossWeights
+    from morphtransfer.methods import ADVERSARIAL_TERMS, weighted_loss
+
+    m, o = _model("ecc-prior"), LossOptions(effect="l1")  # deterministic: no term samples
+    b, other = _batch(m), {k: v + 1.0 for k, v in _batch(m).items()}
+    phase = get_method("ecc-prior").phases[-1]
+    _, parts = weighted_loss(phase, m, b, LossWeights(), o, adversarial_batch=other)
+    _, alone = weighted_loss(phase, m, b, LossWeights(), o)
+    for name in phase.terms:
+        want = LOSS_TERMS[name][0](m, other if name in ADVERSARIAL_TERMS else b, o)
+        assert parts[name].item() == pytest.approx(want.item()), name
+    assert parts["adversarial"].item() != pytest.approx(alone["adversarial"].item())
+    assert parts["effect_FH"].item() == pytest.approx(alone["effect_FH"].item())

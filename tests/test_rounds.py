@@ -111,3 +111,50 @@ def test_a_round_adds_the_rollouts_its_policy_data_names(policy_data, added):
                         PointMassController(), once, progress=False)
     steps = gym.make(SOURCE_ID).spec.max_episode_steps
     assert (history[0]["source_transitions_added"], history[0]["target_transitions_added"]) == (2 * steps * added[0], 2 * steps * added[1])
+
+
+@pytest.mark.parametrize("adversarial_data", ["random", "all"])
+def test_adversarial_terms_can_leave_the_added_policy_data_out(adversarial_data, monkeypatch):
+    import dataclasses
+
+    from morphtransfer import training
+
+    source, target = collect(SOURCE_ID, 10, seed=0, progress=False), collect(TARGET_ID, 10, seed=1, progress=False)
+    added = policy_transitions(gym.make(SOURCE_ID), PointMassController(), episodes=3, seed=2)
+    far = dataclasses.replace(added, obs=added.obs + 100.0, next_obs=added.next_obs + 100.0)  # rows anyone can tell apart
+    both = merged(source, far)
+    assert both.added_episodes.sum() == len(far) and not both.added_episodes[: len(source)].any()
+    assert both.split(0.2, seed=0)[0].added_episodes.sum() > 0  # the mark survives the split
+    seen = {"discriminators": [], "terms": []}
+    real_disc, real_terms = training.discriminators_loss, training.weighted_loss
+
+    def discriminators(names, m, b, o):
+        seen["discriminators"].append(b["x"].abs().max().item())
+        return real_disc(names, m, b, o)
+
+    def terms(phase, m, b, w, o, adversarial_batch=None):
+        seen["terms"].append(b["x"].abs().max().item())
+        if adversarial_batch is not None:
+            seen.setdefault("adversarial", []).append(adversarial_batch["x"].abs().max().item())
+        return real_terms(phase, m, b, w, o, adversarial_batch)
+
+    monkeypatch.setattr(training, "discriminators_loss", discriminators)
+    monkeypatch.setattr(training, "weighted_loss", terms)
+    config = tiny_config("method=ecc-prior", f"train.adversarial_data={adversarial_data}", "train.phase1_steps=20",
+                         "train.phase2_steps=20", "inverse_dynamics.steps=10", "data.holdout_fraction=0.2")
+    fit(both, target, config=config, progress=False)
+    far_away = 50.0  # in the random data's normalised units the added rows lie ~100 / std away
+    assert max(seen["terms"]) > far_away  # the per-transition terms read the added rows
+    assert (max(seen["discriminators"]) > far_away) == (adversarial_data == "all")
+    # the maps' adversarial terms read the same random-only batches ("all": the one batch of every term)
+    assert (max(seen.get("adversarial", [0.0])) < far_away) and (("adversarial" in seen) == (adversarial_data == "random"))
+
+
+def test_without_added_data_the_adversarial_data_setting_changes_nothing(synthetic_data):
+    source, target = synthetic_data
+    runs = [fit(source, target, config=tiny_config("method=ecc-prior", f"train.adversarial_data={v}"), progress=False)[1]
+            for v in ("all", "random")]
+    totals = [[h["total"] for h in r.history if "total" in h] for r in runs]
+    assert totals[0] == totals[1] and runs[0].selection["best_score"] == runs[1].selection["best_score"]
+    with pytest.raises(ValueError, match="train.adversarial_data"):
+        tiny_config("train.adversarial_data=policy")
