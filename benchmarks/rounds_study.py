@@ -1,7 +1,7 @@
 """What policy-data rounds are worth: committed maps refined round by round, evaluated after each.
 
     python benchmarks/rounds_study.py RUN_FOLDER [RUN_FOLDER ...] --rounds 3 [--episodes 1000] [--policy-data both]
-        [--method ecc-prior-relabel] [--out OUT.json]
+        [--method ecc-prior-relabel] [--set train.adversarial_data=random] [--out OUT.json]
 
 Each RUN_FOLDER holds a fitted ``model.pt`` and its ``results.json`` (the committed runs of
 ``results/``). The random-action data is regenerated from the run's config and seed (or
@@ -25,7 +25,16 @@ import torch
 
 import morphtransfer_envs
 from morphtransfer import zoo
-from morphtransfer.config import ROUND_POLICY_DATA, RoundsConfig, dataset_seeds, load_transfer_config
+from morphtransfer.config import (
+    ROUND_POLICY_DATA,
+    RoundsConfig,
+    dataset_seeds,
+    deep_update,
+    load_transfer_config,
+    parse_overrides,
+    to_dict,
+    transfer_config_from_dict,
+)
 from morphtransfer.data import collect
 from morphtransfer.evaluation import evaluate_transfer
 from morphtransfer.methods import METHODS
@@ -57,13 +66,17 @@ def reward_free_scores(pair, maps, policy, config, source_states) -> dict:
             "closed_loop_effect_error": closed_loop_effect_error(maps, gym.make(pair.target_id), policy, sel.realism_episodes, seed)}
 
 
-def study(folder: Path, rounds: RoundsConfig, episodes: int | None, method: str | None = None) -> dict:
+def study(folder: Path, rounds: RoundsConfig, episodes: int | None, method: str | None = None, overrides: list[str] | None = None
+          ) -> dict:
     import gymnasium as gym
 
     record = json.loads((folder / "results.json").read_text())
     pair = morphtransfer_envs.get_pair(record["pair"])
     wrapper = CrossDomainTransferWrapper.load(folder / "model.pt", gym.make(pair.target_id))
-    maps, config = wrapper.maps, dataclasses.replace(wrapper.config, rounds=rounds, method=method or wrapper.config.method)
+    config = dataclasses.replace(wrapper.config, rounds=rounds, method=method or wrapper.config.method)
+    if overrides:  # --set KEY=VALUE on the run's config, validated as a config file's values are
+        config = transfer_config_from_dict(deep_update(to_dict(config), parse_overrides(overrides)))
+    maps = wrapper.maps
     policy = zoo.load_policy(pair.source_id)
     n = episodes or config.data.episodes
     source_seed, target_seed = dataset_seeds(config)
@@ -88,7 +101,8 @@ def study(folder: Path, rounds: RoundsConfig, episodes: int | None, method: str 
     _, per_round = refine(maps, pair.source_id, pair.target_id, source, target, policy, config, progress=False, after_round=after_round)
     parts = folder.resolve().parts
     folder_name = str(Path(*parts[parts.index("results"):])) if "results" in parts else str(folder)  # as committed
-    return {"folder": folder_name, "pair": pair.name, "seed": config.seed, "method": config.method, "random_episodes": n,
+    return {"folder": folder_name, "pair": pair.name, "seed": config.seed, "method": config.method,
+            "overrides": list(overrides or []), "random_episodes": n,
             "rounds": dataclasses.asdict(rounds),
             "committed_return": record["transfer"]["return_mean"], "return_before": before, "scores_before": scores_before,
             "returns": [r["return_mean"] for r in per_round], "per_round": per_round, "seconds": round(time.time() - start, 1)}
@@ -105,18 +119,20 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, help="random-action episodes regenerated (default: the run's)")
     parser.add_argument("--policy-data", choices=ROUND_POLICY_DATA, default="both", help="whose rollouts a round adds")
     parser.add_argument("--method", choices=sorted(METHODS), help="refine with this method's terms (default: the run's)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override the run's config (repeatable)")
     parser.add_argument("--out", type=Path)
     args = parser.parse_args()
     torch.set_num_threads(1)
     rounds = RoundsConfig(rounds=args.rounds, episodes=args.round_episodes, action_noise=args.noise, steps=args.steps,
                           inverse_dynamics_steps=args.inverse_steps, policy_data=args.policy_data)
-    results = [study(f, rounds, args.episodes, args.method) for f in args.folders]
+    results = [study(f, rounds, args.episodes, args.method, args.set) for f in args.folders]
     if args.out:
         args.out.write_text(json.dumps({"command": "python benchmarks/rounds_study.py " + " ".join(map(str, args.folders))
                                         + f" --rounds {args.rounds} --round-episodes {args.round_episodes} --steps {args.steps}"
                                         f" --inverse-steps {args.inverse_steps} --noise {args.noise} --policy-data {args.policy_data}"
                                         + (f" --episodes {args.episodes}" if args.episodes else "")
-                                        + (f" --method {args.method}" if args.method else ""), "runs": results}, indent=2))
+                                        + (f" --method {args.method}" if args.method else "")
+                                        + "".join(f" --set {o}" for o in args.set), "runs": results}, indent=2))
 
 
 if __name__ == "__main__":
