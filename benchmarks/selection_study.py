@@ -8,7 +8,10 @@ a glob. For every seed it reads the committed transferred return (10 evaluation
 episodes) and the held-out score its fit was selected by (``unpaired``), and computes the
 state-realism score of its chosen maps afresh (:func:`morphtransfer.evaluation.state_realism`:
 the transferred policy's translated states against the source policy's own, ``--episodes``
-episodes of each on seeds the evaluation never used; no target reward is read). It then
+episodes of each on seeds the evaluation never used; no target reward is read), and the
+closed-loop effect error on the same episodes (:func:`morphtransfer.pairing.closed_loop_effect_error`:
+how differently the source's inverse model reads the translated transitions from the actions
+the policy chose). It then
 asks of each score what a user with one score and no rewards would get:
 
 - Spearman's rank correlation of score with return over the seeds (lower score should mean
@@ -35,6 +38,7 @@ import torch
 import morphtransfer_envs
 from morphtransfer import zoo
 from morphtransfer.evaluation import state_realism, visited_states
+from morphtransfer.pairing import closed_loop_effect_error
 from morphtransfer.wrapper import CrossDomainTransferWrapper
 
 #: The episodes' first seed: apart from evaluation (1000-) and the realism criterion's own (eval seed + 7919).
@@ -78,11 +82,12 @@ def study(folders: list[Path], episodes: int, drop: list[int]) -> dict:
         rows.append({"folder": str(folder), "seed": record["seed"], "return": record["transfer"]["return_mean"],
                      "success_rate": record["transfer"].get("success_rate"),
                      "unpaired": record["selection"].get("best_score"),
-                     "realism": state_realism(translated, source_states, drop=drop or None)})
+                     "realism": state_realism(translated, source_states, drop=drop or None),
+                     "closed_loop": closed_loop_effect_error(wrapper.maps, gym.make(pair.target_id), policy, episodes, ROLLOUT_SEED)})
     returns = [r["return"] for r in rows]
     best, worst = max(returns), min(returns)
     criteria = {}
-    for name in ("unpaired", "realism"):
+    for name in ("unpaired", "realism", "closed_loop"):
         scores = [r[name] for r in rows]
         if any(s is None for s in scores):
             continue
@@ -96,11 +101,12 @@ def study(folders: list[Path], episodes: int, drop: list[int]) -> dict:
 
 def markdown(result: dict, name: str) -> str:
     lines = [f"### {result['pair']} ({name})", "",
-             "| seed | return | success | unpaired (held-out) | realism |", "|---|---|---|---|---|"]
+             "| seed | return | success | unpaired (held-out) | realism | closed-loop effect error |", "|---|---|---|---|---|---|"]
     for r in result["rows"]:
         success = "–" if r["success_rate"] is None else f"{r['success_rate']:.0%}"
         unpaired = "–" if r["unpaired"] is None else f"{r['unpaired']:.4f}"
-        lines.append(f"| {r['seed']} | {r['return']:.1f} | {success} | {unpaired} | {r['realism']:.3f} |")
+        closed = "–" if r.get("closed_loop") is None else f"{r['closed_loop']:.4f}"
+        lines.append(f"| {r['seed']} | {r['return']:.1f} | {success} | {unpaired} | {r['realism']:.3f} | {closed} |")
     lines += ["", "| criterion | Spearman (score, return) | picks seed | its return | regret (share of best - worst) |", "|---|---|---|---|---|"]
     for c, v in result["criteria"].items():
         lines.append(f"| {c} | {v['spearman']:+.2f} | {v['picked_seed']} | {v['picked_return']:.1f} | "
