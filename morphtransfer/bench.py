@@ -115,7 +115,7 @@ class Run:
         pair = morphtransfer_envs.get_pair(self.pair)
         full = self.config()
         config = to_dict(full)
-        if "realism" not in full.selection.scored:  # settings only the realism criterion reads do not decide other runs
+        if not {"realism", "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
             config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
         if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
             del config["selection"]["record"]
@@ -586,6 +586,8 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
     """Table I's layout, one table per selection criterion: a row per pair (and sweep value), a column per method."""
     names = {"unpaired": "reward-free selection (held-out cycle terms; no target reward read)",
              "realism": "realism selection (translated states of target rollouts against the source policy's; no target reward read)",
+             "closed-loop": "closed-loop selection (the source inverse model's reading of translated target rollouts against "
+                            "the policy's actions; no target reward read)",
              "target-return": "target-return selection (an oracle that reads target rewards, as the paper's numbers)"}
     lines = [f"# Bench `{spec.name}`", "",
              f"Seeds {', '.join(map(str, spec.seeds))}. Each cell: mean ± std over seeds of the per-seed mean return "

@@ -430,7 +430,8 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
 
     ``"target-return"``: the negated mean return (an oracle: reads target rewards);
     ``"realism"``: :func:`~morphtransfer.evaluation.state_realism` of the translated states
-    against the source policy's own (no reward read). Both use episodes the evaluation never does.
+    against the source policy's own (no reward read); ``"closed-loop"``: the closed-loop
+    effect error on the same episodes (no reward read). All use episodes the evaluation never does.
     """
     from morphtransfer.evaluation import evaluate_transfer, state_realism, visited_states
     from morphtransfer.wrapper import CrossDomainTransferWrapper
@@ -457,6 +458,13 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
             return state_realism(translated, source_states, drop=sel.realism_drop or None)
 
         scorers["realism"] = realism
+    if "closed-loop" in criteria:
+        from morphtransfer.pairing import closed_loop_effect_error
+
+        def closed_loop(k: int, member: TransferModel) -> float:  # no reward is read
+            return closed_loop_effect_error(maps_of(k, member), target_env, policy, sel.realism_episodes, rollout_seed)
+
+        scorers["closed-loop"] = closed_loop
     return scorers
 
 

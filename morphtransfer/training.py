@@ -270,7 +270,7 @@ def fit_maps(
         configs: the members' configurations; they differ in ``seed`` alone.
         sources, targets: each member's training data of each domain.
         source_holdouts, target_holdouts: each member's held-out data for the unpaired criterion.
-        scorers: the rollout criteria (``"realism"``, ``"target-return"``) that
+        scorers: the rollout criteria (``"realism"``, ``"closed-loop"``, ``"target-return"``) that
             ``selection.criterion`` or ``selection.record`` name, each ``(member, one-member
             model) -> score``, lower is better (``"target-return"``: the negated mean
             return of the transferred policy, an oracle that reads rewards).
@@ -287,7 +287,8 @@ def fit_maps(
     train, selection = config.train, config.selection
     # Choice fields were checked when the config was built (morphtransfer.config); these depend on the call.
     scorers = dict(scorers or {})
-    needs = {"target-return": "a source policy and the target env", "realism": "a source policy and both envs"}
+    needs = {"target-return": "a source policy and the target env", "realism": "a source policy and both envs",
+             "closed-loop": "a source policy and the target env"}
     for name in selection.scored:
         if name in needs and name not in scorers:
             raise ValueError(f"selection criterion {name!r} needs {needs[name]}")

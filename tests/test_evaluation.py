@@ -136,12 +136,13 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
         fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.record=[target-return]"), progress=False)
     policy = PointMassController()
     plain_maps, plain = fit(SOURCE_ID, TARGET_ID, config=tiny_config(), progress=False)
-    config = tiny_config("selection.record=[realism,target-return]", "selection.realism_episodes=1", "selection.target_return_episodes=1")
+    config = tiny_config("selection.record=[realism,closed-loop,target-return]", "selection.realism_episodes=1",
+                         "selection.target_return_episodes=1")
     maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=policy, progress=False)
     checkpoints = [h for h in report.history if "selection_score" in h]
     assert len(checkpoints) >= 2
     for h in checkpoints:
-        assert set(h["scores"]) == {"unpaired", "realism", "target-return"}
+        assert set(h["scores"]) == {"unpaired", "realism", "closed-loop", "target-return"}
         assert h["scores"]["unpaired"] == h["selection_score"]
     # the rollouts read nothing the training draws from: the fit, its scores and its choice are the plain one's
     assert [h["selection_score"] for h in checkpoints] == [h["selection_score"] for h in plain.history if "selection_score" in h]
@@ -151,4 +152,8 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
     again = evaluate_transfer(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=1,
                               seed=config.eval.seed + 7919, progress=False)["return_mean"]
     assert -chosen["scores"]["target-return"] == pytest.approx(again, rel=1e-5)
+    from morphtransfer.pairing import closed_loop_effect_error
+
+    again = closed_loop_effect_error(maps, gym.make(TARGET_ID), policy, episodes=1, seed=config.eval.seed + 7919)
+    assert chosen["scores"]["closed-loop"] == pytest.approx(again, rel=1e-5)
     assert len({h["scores"]["realism"] for h in checkpoints}) > 1  # scored afresh each time
