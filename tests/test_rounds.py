@@ -152,8 +152,8 @@ def test_adversarial_terms_can_leave_the_added_policy_data_out(adversarial_data,
 
 def test_without_added_data_the_adversarial_data_setting_changes_nothing(synthetic_data):
     source, target = synthetic_data
-    runs = [fit(source, target, config=tiny_config("method=ecc-prior", f"train.adversarial_data={v}"), progress=False)[1]
-            for v in ("all", "random")]
+    short = ["method=ecc-prior", "train.phase1_steps=20", "train.phase2_steps=50", "inverse_dynamics.steps=20", "train.select_every=25"]
+    runs = [fit(source, target, config=tiny_config(*short, f"train.adversarial_data={v}"), progress=False)[1] for v in ("all", "random")]
     totals = [[h["total"] for h in r.history if "total" in h] for r in runs]
     assert totals[0] == totals[1] and runs[0].selection["best_score"] == runs[1].selection["best_score"]
     with pytest.raises(ValueError, match="train.adversarial_data"):

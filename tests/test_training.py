@@ -68,7 +68,8 @@ def test_ema_keeps_the_averaged_maps_and_does_not_change_training(synthetic_data
         tiny_config("train.ema_decay=1")
     runs = {}
     for decay in (0.0, 0.9):
-        runs[decay] = fit(source, target, config=tiny_config("selection.criterion=last", f"train.ema_decay={decay}"), progress=False)
+        config = tiny_config("selection.criterion=last", f"train.ema_decay={decay}", "inverse_dynamics.steps=20", "train.phase1_steps=20")
+        runs[decay] = fit(source, target, config=config, progress=False)
     (raw, raw_report), (averaged, averaged_report) = runs[0.0], runs[0.9]
     losses_of = lambda r: [h["total"] for h in r.history if "total" in h]  # noqa: E731
     assert losses_of(raw_report) == losses_of(averaged_report)  # the average is kept beside training, not fed back
