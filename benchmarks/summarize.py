@@ -7,7 +7,7 @@
 Inputs: ``results/*/results.json`` (what ``morphtransfer transfer PAIR --seed S --out
 results/NAME`` wrote), ``results/batched/*/`` (``--seeds 0-4``), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
 ``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``), ``results/synthetic/discovery.json``
-(``benchmarks/discover_pairing.py``), ``results/rounds/*.json`` (``benchmarks/rounds_study.py``). A table sits in a
+(``benchmarks/discover_pairing.py``), ``results/reference-rows.json`` (``benchmarks/reference_rows.py``), ``results/rounds/*.json`` (``benchmarks/rounds_study.py``). A table sits in a
 Markdown file between ``<!-- summarize:NAME -->`` and ``<!-- /summarize -->``.
 """
 
@@ -73,8 +73,10 @@ def seeds_table() -> list[str]:
 def headline_table() -> list[str]:
     """Per pair: the headline recipe over its seeds, the references, and the paper's ECC."""
     handmade = json.loads((RESULTS / "handmade-maps.json").read_text())["pairs"]
-    out = ["| pair | ours: `--preset public-code`, per seed | over seeds | oracle | random | hand-made maps | paper's ECC (oracle) | ours / paper |",
-           "|---|---|---|---|---|---|---|---|"]
+    path = RESULTS / "reference-rows.json"  # benchmarks/reference_rows.py
+    still = {p: r["still_in_target"]["return_mean"] for p, r in json.loads(path.read_text())["pairs"].items()} if path.exists() else {}
+    out = ["| pair | ours: `--preset public-code`, per seed | over seeds | oracle | random | holding still | hand-made maps | "
+           "paper's ECC (oracle) | ours / paper |", "|---|---|---|---|---|---|---|---|---|"]
     recipes = _by_recipe()
     for pair, (paper, paper_std, paper_oracle) in PAPER_ECC.items():
         by_seed = recipes.get(f"{pair}-{HEADLINE_RECIPE}", {})
@@ -88,7 +90,7 @@ def headline_table() -> list[str]:
         out.append(
             f"| {pair} | {' / '.join(f'{v:.1f}' for v in values)} (seeds {min(by_seed)}–{max(by_seed)}) | "
             f"**{mean:.1f} ± {statistics.pstdev(values):.1f}** | {first['oracle_in_source']['return_mean']:.1f} | "
-            f"{first['random_policy_in_target']['return_mean']:.1f} | {hand_text} | "
+            f"{first['random_policy_in_target']['return_mean']:.1f} | {f'{still[pair]:.1f}' if pair in still else '–'} | {hand_text} | "
             f"{paper} ± {paper_std} ({paper_oracle}) | {mean / paper:.2f} |")
     return out
 

@@ -238,7 +238,7 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
 
 
 def _baselines(pair: morphtransfer_envs.Pair, policy, config: TransferConfig) -> dict[str, Any]:
-    """The source policy in its own robot (the oracle) and random actions in the target."""
+    """The source policy in its own robot (the oracle), random actions in the target and the target holding still."""
     from morphtransfer.evaluation import reference_returns
 
     return reference_returns(pair.source_id, pair.target_id, policy, config.eval)
@@ -265,7 +265,8 @@ def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferCo
         share = (result["return_mean"] - random) / (oracle - random) if oracle != random else float("nan")
         summary["share_of_random_to_oracle_gap"] = share
         of_oracle = f" ({result['return_mean'] / oracle:.0%} of the oracle's return)" if oracle > 0 else ""
-        print(f"  oracle (source policy in source) {oracle:.1f}; random policy in target {random:.1f}; "
+        still = f"; holding still in target {baselines['still_in_target']['return_mean']:.1f}" if "still_in_target" in baselines else ""
+        print(f"  oracle (source policy in source) {oracle:.1f}; random policy in target {random:.1f}{still}; "
               f"transfer closes {share:.0%} of the random-to-oracle gap{of_oracle}")
     summary.update(extra or {})
     _write_json(out_dir / "results.json", summary)

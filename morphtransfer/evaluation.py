@@ -259,9 +259,23 @@ def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | Sequ
     return float(np.mean(mean_gap + spread))
 
 
-def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any) -> dict[str, dict[str, Any]]:
-    """The reference rows of a transfer: the source policy in its own robot (the oracle) and random actions in the target.
+class CentreActions:
+    """A policy that sends the centre of the action box at every step: a robot that holds still (zero torques)."""
 
+    def __init__(self, action_space: gym.spaces.Box):
+        self.centre = ((action_space.low + action_space.high) / 2.0).astype(action_space.dtype)
+
+    def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, None]:
+        obs = np.asarray(observation)
+        return (np.broadcast_to(self.centre, (len(obs), *self.centre.shape)).copy() if obs.ndim > 1 else self.centre.copy()), None
+
+
+def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any) -> dict[str, dict[str, Any]]:
+    """The reference rows of a transfer: the source policy in its own robot (the oracle), random actions in the target,
+    and the target holding still (the action box's centre at every step).
+
+    Holding still matters where a reward pays for staying alive: Ant's healthy reward makes a
+    motionless ant score about 1000 in 1000 steps, a third of the oracle, with no transfer at all.
     ``source``/``target``: env IDs, instances or factories (:func:`morphtransfer.domains.as_domain`);
     ``eval_config``: an :class:`~morphtransfer.config.EvalConfig` (episodes, seed, envs side by side).
     """
@@ -269,7 +283,10 @@ def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any
 
     e = eval_config
     out = {}
-    for key, spec, role, who in (("oracle_in_source", source, "source", policy), ("random_policy_in_target", target, "target", None)):
+    still = CentreActions(as_domain(target, "target").action_space)
+    rows = (("oracle_in_source", source, "source", policy), ("random_policy_in_target", target, "target", None),
+            ("still_in_target", target, "target", still))
+    for key, spec, role, who in rows:
         domain = as_domain(spec, role)
         out[key] = evaluate_in_env(domain.make_env(role), who, e.episodes, e.seed, num_envs=e.num_envs, make_env=domain.env_factory())
     return out

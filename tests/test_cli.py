@@ -20,7 +20,7 @@ def test_transfer_then_evaluate(tmp_path, capsys):
     results = json.loads((out / "results.json").read_text())
     assert results["method"] == "ecc" and results["selection"]["uses_target_reward"] is False
     assert len(results["transfer"]["returns"]) == 2
-    assert "oracle_in_source" in results and "random_policy_in_target" in results
+    assert "oracle_in_source" in results and "random_policy_in_target" in results and "still_in_target" in results
     rows = list(csv.DictReader((out / "alignment.csv").open()))
     assert len(rows) == 50 and float(rows[0]["alignment_l2"]) >= 0
     assert (out / "data" / "source.npz").exists() and (out / "model.pt").exists()

@@ -157,3 +157,23 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
     again = closed_loop_effect_error(maps, gym.make(TARGET_ID), policy, episodes=1, seed=config.eval.seed + 7919)
     assert chosen["scores"]["closed-loop"] == pytest.approx(again, rel=1e-5)
     assert len({h["scores"]["realism"] for h in checkpoints}) > 1  # scored afresh each time
+
+
+def test_holding_still_is_a_reference_row_of_centre_actions():
+    from morphtransfer.config import EvalConfig
+    from morphtransfer.evaluation import CentreActions, reference_returns
+
+    box = gym.spaces.Box(np.array([-2.0, 0.0], np.float32), np.array([4.0, 1.0], np.float32))
+    still = CentreActions(box)
+    assert still.predict(np.zeros(3))[0].tolist() == [1.0, 0.5] and still.predict(np.zeros((5, 3)))[0].shape == (5, 2)
+    rows = reference_returns(SOURCE_ID, TARGET_ID, PointMassController(), EvalConfig(episodes=2, seed=4))
+    env, returns = gym.make(TARGET_ID), []
+    for k in range(2):  # by hand: the target's action box centre at every step
+        env.reset(seed=4 + k)
+        total, done = 0.0, False
+        while not done:
+            _, r, terminated, truncated, _ = env.step((env.action_space.low + env.action_space.high) / 2)
+            total, done = total + r, terminated or truncated
+        returns.append(total)
+    assert rows["still_in_target"]["returns"] == pytest.approx(returns)
+    assert set(rows) == {"oracle_in_source", "random_policy_in_target", "still_in_target"}
