@@ -171,15 +171,18 @@ def _mean_std(values: list[float]) -> str:
 
 def rounds_table() -> list[str]:
     """Policy-data rounds and their ablation rows: per seed the return before and after each round; over seeds."""
-    out = ["| pair | row | seeds | per seed: before → after rounds 1 / 2 / 3 | before, over seeds | after the last round, over seeds | "
-           "worst seed / mean after the last round |", "|---|---|---|---|---|---|---|"]
+    out = ["| pair | row | seeds | per seed: before → after rounds 1 / 2 / 3 | mean over seeds: before → after each round | "
+           "after the last round: mean ± std | worst seed / mean there |", "|---|---|---|---|---|---|---|"]
     for (pair, row), runs in sorted(_round_runs().items(), key=lambda kv: (kv[0][0], list(ROUND_ROWS.values()).index(kv[0][1])
                                                                           if kv[0][1] in ROUND_ROWS.values() else 99)):
         seeds = sorted(runs)
         per_seed = "; ".join(f"{s}: {runs[s]['return_before']:.1f} → " + " / ".join(f"{v:.1f}" for v in runs[s]["returns"]) for s in seeds)
         before, last = [runs[s]["return_before"] for s in seeds], [runs[s]["returns"][-1] for s in seeds]
         worst = f"{min(last) / statistics.mean(last):.2f}" if statistics.mean(last) > 0 else "-"
-        out.append(f"| {pair} | {row} | {len(seeds)} | {per_seed} | {_mean_std(before)} | {_mean_std(last)} | {worst} |")
+        rounds = min(len(runs[s]["returns"]) for s in seeds)
+        means = f"{statistics.mean(before):.1f} → " + " / ".join(f"{statistics.mean(runs[s]['returns'][k] for s in seeds):.1f}"
+                                                              for k in range(rounds))
+        out.append(f"| {pair} | {row} | {len(seeds)} | {per_seed} | {means} | {_mean_std(last)} | {worst} |")
     return out
 
 
