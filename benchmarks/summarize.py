@@ -186,7 +186,28 @@ def rounds_table() -> list[str]:
     return out
 
 
-TABLES = {"rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
+def synthetic_rounds_table() -> list[str]:
+    """The rounds' ablation rows on the synthetic pair (``results/synthetic/rounds.json``): known-answer errors and return."""
+    path = RESULTS / "synthetic" / "rounds.json"
+    if not path.exists():
+        return ["(not run: python benchmarks/synthetic_rounds.py --out results/synthetic/rounds.json)"]
+    d = json.loads(path.read_text())
+    out = ["| row | seeds | G error: fit → rounds 1 / 2 / 3 | H error: fit → rounds 1 / 2 / 3 | return: fit → rounds 1 / 2 / 3 |",
+           "|---|---|---|---|---|"]
+    rows: dict[str, list[dict]] = defaultdict(list)
+    for run in d["runs"]:
+        rows[run["row"]].append(run)
+    for row, runs in rows.items():
+        cells = []
+        for key, digits in (("g_error", 3), ("h_error", 3), ("return", 1)):
+            fit = statistics.mean(r["fit"][key] for r in runs)
+            after = [statistics.mean(r["rounds"][k][key] for r in runs) for k in range(min(len(r["rounds"]) for r in runs))]
+            cells.append(f"{fit:.{digits}f} → " + " / ".join(f"{v:.{digits}f}" for v in after))
+        out.append(f"| {row} | {', '.join(str(r['seed']) for r in runs)} | {' | '.join(cells)} |")
+    return out
+
+
+TABLES = {"synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
 FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 
