@@ -161,7 +161,8 @@ def _round_runs() -> dict[tuple[str, str], dict[int, dict]]:
     for path in sorted((RESULTS / "rounds").glob("*.json")):
         for run in json.loads(path.read_text())["runs"]:
             key = (run.get("method", "ecc-prior"), run["rounds"].get("policy_data", "both"))  # runs before either option: the defaults
-            rows[run["pair"], ROUND_ROWS.get(key, f"{key[0]}, policy data {key[1]}")][run["seed"]] = run
+            label = ROUND_ROWS.get(key, f"{key[0]}, policy data {key[1]}") + "".join(f"; {o}" for o in run.get("overrides", []))
+            rows[run["pair"], label][run["seed"]] = run
     return rows
 
 
@@ -173,8 +174,9 @@ def rounds_table() -> list[str]:
     """Policy-data rounds and their ablation rows: per seed the return before and after each round; over seeds."""
     out = ["| pair | row | seeds | per seed: before → after rounds 1 / 2 / 3 | mean over seeds: before → after each round | "
            "after the last round: mean ± std | worst seed / mean there |", "|---|---|---|---|---|---|---|"]
-    for (pair, row), runs in sorted(_round_runs().items(), key=lambda kv: (kv[0][0], list(ROUND_ROWS.values()).index(kv[0][1])
-                                                                          if kv[0][1] in ROUND_ROWS.values() else 99)):
+    order = list(ROUND_ROWS.values())
+    rank = lambda label: next((i for i, base in enumerate(order) if label.startswith(base)), len(order))  # noqa: E731
+    for (pair, row), runs in sorted(_round_runs().items(), key=lambda kv: (kv[0][0], rank(kv[0][1]), kv[0][1])):
         seeds = sorted(runs)
         per_seed = "; ".join(f"{s}: {runs[s]['return_before']:.1f} → " + " / ".join(f"{v:.1f}" for v in runs[s]["returns"]) for s in seeds)
         before, last = [runs[s]["return_before"] for s in seeds], [runs[s]["returns"][-1] for s in seeds]
