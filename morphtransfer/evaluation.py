@@ -283,11 +283,10 @@ def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any
 
     e = eval_config
     out = {}
-    still = CentreActions(as_domain(target, "target").action_space)
-    rows = (("oracle_in_source", source, "source", policy), ("random_policy_in_target", target, "target", None),
-            ("still_in_target", target, "target", still))
-    for key, spec, role, who in rows:
-        domain = as_domain(spec, role)
+    source_domain, target_domain = as_domain(source, "source"), as_domain(target, "target")  # each robot probed once
+    rows = (("oracle_in_source", source_domain, "source", policy), ("random_policy_in_target", target_domain, "target", None),
+            ("still_in_target", target_domain, "target", CentreActions(target_domain.action_space)))
+    for key, domain, role, who in rows:
         out[key] = evaluate_in_env(domain.make_env(role), who, e.episodes, e.seed, num_envs=e.num_envs, make_env=domain.env_factory())
     return out
 
