@@ -173,7 +173,8 @@ def _mean_std(values: list[float]) -> str:
 def rounds_table() -> list[str]:
     """Policy-data rounds and their ablation rows: per seed the return before and after each round; over seeds."""
     out = ["| pair | row | seeds | per seed: before → after rounds 1 / 2 / 3 | mean over seeds: before → after each round | "
-           "after the last round: mean ± std | worst seed / mean there |", "|---|---|---|---|---|---|---|"]
+           "after the last round: mean ± std | worst seed / mean there | round picked by realism, per seed: return (mean) |",
+           "|---|---|---|---|---|---|---|---|"]
     order = list(ROUND_ROWS.values())
     rank = lambda label: next((i for i, base in enumerate(order) if label.startswith(base)), len(order))  # noqa: E731
     for (pair, row), runs in sorted(_round_runs().items(), key=lambda kv: (kv[0][0], rank(kv[0][1]), kv[0][1])):
@@ -184,8 +185,22 @@ def rounds_table() -> list[str]:
         rounds = min(len(runs[s]["returns"]) for s in seeds)
         means = f"{statistics.mean(before):.1f} → " + " / ".join(f"{statistics.mean(runs[s]['returns'][k] for s in seeds):.1f}"
                                                               for k in range(rounds))
-        out.append(f"| {pair} | {row} | {len(seeds)} | {per_seed} | {means} | {_mean_std(last)} | {worst} |")
+        out.append(f"| {pair} | {row} | {len(seeds)} | {per_seed} | {means} | {_mean_std(last)} | {worst} | {_realism_pick(runs, seeds)} |")
     return out
+
+
+def _realism_pick(runs: dict[int, dict], seeds: list[int]) -> str:
+    """Per seed, the state (before, or after round k) whose transferred rollouts score the lowest realism: "k: return"."""
+    if not all("scores_before" in runs[s] for s in seeds):
+        return "(realism not recorded)"
+    picks = []
+    for s in seeds:
+        run = runs[s]
+        scores = [run["scores_before"]["realism"], *(r["realism"] for r in run["per_round"])]
+        returns = [run["return_before"], *run["returns"]]
+        k = min(range(len(scores)), key=scores.__getitem__)
+        picks.append((k, returns[k]))
+    return "; ".join(f"{s}: r{k} {v:.1f}" for s, (k, v) in zip(seeds, picks)) + f" ({statistics.mean(v for _, v in picks):.1f})"
 
 
 def synthetic_rounds_table() -> list[str]:
