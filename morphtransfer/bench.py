@@ -125,6 +125,7 @@ class Run:
             del config["train"]["ema_decay"]
         if full.train.adversarial_data == "all":  # the loop's behaviour before the option
             del config["train"]["adversarial_data"]
+        config["train"]["effect_loss"] = full.resolved_effect_loss()  # "auto" and the value it gives are the same run
         ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": config,
                  "criterion": self.criterion}  # the config holds the method
         if self.method == HANDMADE:  # only the maps and the evaluation decide it
@@ -242,14 +243,16 @@ def machine() -> dict[str, Any]:
 
 
 def baselines(pair_name: str, config: TransferConfig) -> dict[str, Any]:
-    """The returns of the source policy in its own robot (the oracle) and of random actions in the target."""
+    """The returns of the source policy in its own robot (the oracle), of random actions in the target and of the target
+    holding still (its action box's centre at every step)."""
     import morphtransfer_envs
     from morphtransfer import zoo
     from morphtransfer.evaluation import reference_returns
 
     pair = morphtransfer_envs.get_pair(pair_name)
     rows = reference_returns(pair.source_id, pair.target_id, zoo.load_policy(pair.source_id), config.eval)
-    return {"oracle": rows["oracle_in_source"]["returns"], "random": rows["random_policy_in_target"]["returns"]}
+    return {"oracle": rows["oracle_in_source"]["returns"], "random": rows["random_policy_in_target"]["returns"],
+            "still": rows["still_in_target"]["returns"]}
 
 
 def handmade_maps(pair_name: str, config: TransferConfig):
@@ -517,6 +520,9 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
         if ref not in references:
             if not path.exists():
                 _write_atomic(path, {"pair": run.pair, "eval": to_dict(config.eval), **baselines(run.pair, config)})
+            cached = json.loads(path.read_text())
+            if "still" not in cached:  # written before the row existed: add it, keep the rest as it was
+                _write_atomic(path, {**cached, "still": baselines(run.pair, config)["still"]})
             references[ref] = json.loads(path.read_text())
         reference_of[keys[run]] = ref
     if not make_missing:
@@ -557,7 +563,7 @@ def write_tables(spec: BenchSpec, out: Path, records: list[dict[str, Any]]) -> N
     cells = []
     for (pair, variant, criterion, method), rs in _cells(records).items():
         ref = rs[0]["reference"]
-        oracle, random = float(np.mean(ref["oracle"])), float(np.mean(ref["random"]))
+        oracle, random, still = float(np.mean(ref["oracle"])), float(np.mean(ref["random"])), float(np.mean(ref["still"]))
         seed_means = [float(np.mean(r["returns"])) for r in sorted(rs, key=lambda r: r["run"]["seed"])]
         paper = PAPER_TABLE1.get(pair, {}).get(method, (None, None))[0] if not variant else None
         summary = cell_summary(seed_means, oracle, random)
@@ -565,7 +571,7 @@ def write_tables(spec: BenchSpec, out: Path, records: list[dict[str, Any]]) -> N
         summary["success_rate"] = float(np.mean(successes)) if successes and len(successes) == len(rs) else None
         cells.append({"pair": pair, "variant": variant, "criterion": criterion, "method": method,
                       "seeds": sorted(r["run"]["seed"] for r in rs), "per_seed": seed_means, **summary,
-                      "oracle": oracle, "random": random, "paper": paper,
+                      "oracle": oracle, "random": random, "holding_still": still, "paper": paper,
                       "ours_over_paper": summary["mean"] / paper if paper else None,
                       "fit_seconds": sum(r["fit_seconds"] for r in rs)})
     (out / "results.json").write_text(json.dumps({"bench": dataclasses.asdict(spec), "cells": cells,
@@ -593,17 +599,20 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
              f"Seeds {', '.join(map(str, spec.seeds))}. Each cell: mean ± std over seeds of the per-seed mean return "
              "(the paper's statistic); IQM [95% bootstrap interval over seeds]; the share of the random-to-oracle gap "
              "closed (and of the oracle's return, where it is positive); and, where the paper has the cell, its number "
-             "and ours / paper. Oracle: the source policy in the source robot; random actions: in the target robot.", ""]
+             "and ours / paper. Oracle: the source policy in the source robot; random actions: in the target robot; "
+             "holding still: the target sent its action box's centre at every step (a robot paid for staying alive "
+             "scores there with no transfer at all).", ""]
     for criterion in spec.criteria:
-        lines += [f"## {names[criterion]}", "", "| pair | oracle | random actions | " + " | ".join(spec.methods) + " |",
-                  "|---|---|---|" + "---|" * len(spec.methods)]
+        lines += [f"## {names[criterion]}", "", "| pair | oracle | random actions | holding still | " + " | ".join(spec.methods) + " |",
+                  "|---|---|---|---|" + "---|" * len(spec.methods)]
         rows: dict[tuple[str, str], dict[str, dict[str, Any]]] = {}
         for c in cells:
             if c["criterion"] in (criterion, "none"):  # "none": the hand-made reference, in every table
                 rows.setdefault((c["pair"], c["variant"]), {})[c["method"]] = c
         for (pair, variant), by_method in rows.items():
             any_cell = next(iter(by_method.values()))
-            row = [f"{pair}" + (f" ({variant})" if variant else ""), _fmt(any_cell["oracle"]), _fmt(any_cell["random"])]
+            row = [f"{pair}" + (f" ({variant})" if variant else ""), _fmt(any_cell["oracle"]), _fmt(any_cell["random"]),
+                   _fmt(any_cell["holding_still"])]
             for method in spec.methods:
                 c = by_method.get(method)
                 if c is None:

@@ -22,7 +22,7 @@ T = TypeVar("T")
 #: The values of the fields that take one of a fixed set (checked when a config is built).
 ADVERSARIAL_LOSSES = ("lsgan", "gan")
 LOSS_REDUCTIONS = ("mean", "sum")
-EFFECT_LOSSES = ("kl", "l1")
+EFFECT_LOSSES = ("auto", "kl", "l1")
 SELECTION_CRITERIA = ("unpaired", "realism", "closed-loop", "target-return", "last")
 #: The criteria that run the transferred source policy in the target (they need the policy and the envs).
 ROLLOUT_CRITERIA = ("realism", "closed-loop", "target-return")
@@ -315,7 +315,10 @@ class TrainConfig:
         effect_loss: ``"kl"``: Gaussian inverse models (Eq. 8-9) and the KL of Eq. 7,
             as the paper; ``"l1"``: as the public code, deterministic inverse models
             (trained with L1 on their mean) and the L1 distance between their mean
-            and the action map's mean.
+            and the action map's mean; ``"auto"``: the method's own
+            (:attr:`morphtransfer.methods.Method.effect_loss`: ``l1`` for the
+            public code's ``ecc-prior``, ``kl`` for the paper's ``ecc`` and the rest),
+            read through :meth:`TransferConfig.resolved_effect_loss`.
         ema_decay: 0 (off), or the decay of an exponential moving average of the maps'
             weights (F, G, H, P) over the steps of the selecting phase: its checkpoints
             score and keep the averaged maps instead of the last step's. Adversarial
@@ -348,7 +351,7 @@ class TrainConfig:
     select_every: int = 1000
     phase2_state_lr_scale: float = 1.0
     loss_reduction: str = "mean"
-    effect_loss: str = "kl"
+    effect_loss: str = "auto"
     threads: int = 1  # torch threads (0: torch's default); 1 measured best beside other work (benchmarks/RESULTS.md)
     fused_adam: bool = False
     ema_decay: float = 0.0
@@ -523,7 +526,8 @@ class TransferConfig:
     """Everything that defines one transfer run of a pair (``configs/<pair>.yaml``)."""
 
     pair: str = ""
-    method: str = "ecc"
+    #: the public code's recipe, the best measured here (results/README.md); "ecc" is the paper's method as written
+    method: str = "ecc-prior"
     seed: int = 0
     data: DataConfig = field(default_factory=DataConfig)
     nets: NetConfig = field(default_factory=NetConfig)
@@ -538,6 +542,12 @@ class TransferConfig:
         from morphtransfer.methods import METHODS  # methods builds on this module
 
         _check_choice("method", self.method, tuple(METHODS))
+
+    def resolved_effect_loss(self) -> str:
+        """``train.effect_loss``, with ``"auto"`` read as the method's own (``"kl"`` or ``"l1"``)."""
+        from morphtransfer.methods import METHODS
+
+        return METHODS[self.method].effect_loss if self.train.effect_loss == "auto" else self.train.effect_loss
 
 
 _NESTED.update(

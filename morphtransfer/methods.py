@@ -46,22 +46,9 @@ class TransferModel(nn.Module):
         super().__init__()
         self.members = members
         a_dim, u_dim = len(a_low), len(u_low)
-        priors = [action_prior] * members if isinstance(action_prior, ActionPriorConfig) else list(action_prior or [])
-        self.has_action_prior = bool(priors) and all(p.given for p in priors)
-        if self.has_action_prior:
-            if len(priors) != members:
-                raise ValueError(f"{len(priors)} action priors for {members} members")
-            for prior in priors:
-                _check_prior(prior.source_to_target, a_dim, u_dim, "source_to_target", "source", "target")
-                _check_prior(prior.target_to_source, u_dim, a_dim, "target_to_source", "target", "source")
-            # [members, dims]: a member may have its own pairing. Not saved in the state dict: they come from
-            # the config, which checkpoints hold.
-            rows = {"_prior_u_index": [p.source_to_target for p in priors], "_prior_a_index": [p.target_to_source for p in priors]}
-            for name, value in rows.items():
-                self.register_buffer(name, torch.as_tensor(value, dtype=torch.long), persistent=False)
-            # sign per copy: +1 copy, -1 mirrored copy, 0 no counterpart (held at the box's centre)
-            self.register_buffer("_prior_u_sign", torch.as_tensor([p.signs("source_to_target") for p in priors]), persistent=False)
-            self.register_buffer("_prior_a_sign", torch.as_tensor([p.signs("target_to_source") for p in priors]), persistent=False)
+        self.has_action_prior = False
+        self._action_dims = (len(a_low), len(u_low))
+        self.set_action_prior(action_prior)
         k = members
         self.F = StateMap(x_dim, y_dim, nets.map_hidden, k)
         self.G = StateMap(y_dim, x_dim, nets.map_hidden, k)
@@ -76,6 +63,31 @@ class TransferModel(nn.Module):
         self.D_A = Discriminator(a_dim, nets.discriminator_hidden, k) if action_discriminators else None
         self.D_U = Discriminator(u_dim, nets.discriminator_hidden, k) if action_discriminators else None
         self.T_X = ForwardModel(x_dim, a_dim, nets.inverse_hidden, k) if forward_model else None
+
+    def set_action_prior(self, action_prior: ActionPriorConfig | Sequence[ActionPriorConfig] | None) -> None:
+        """The joint pairing the prior terms read: one for every member, or one per member (``None``: none).
+
+        Not saved in the state dict: it comes from the config, which checkpoints hold.
+        """
+        priors = [action_prior] * self.members if isinstance(action_prior, ActionPriorConfig) else list(action_prior or [])
+        if not (priors and all(p.given for p in priors)):
+            return
+        if len(priors) != self.members:
+            raise ValueError(f"{len(priors)} action priors for {self.members} members")
+        a_dim, u_dim = self._action_dims
+        for prior in priors:
+            _check_prior(prior.source_to_target, a_dim, u_dim, "source_to_target", "source", "target")
+            _check_prior(prior.target_to_source, u_dim, a_dim, "target_to_source", "target", "source")
+        # [members, dims]: a member may have its own pairing
+        rows = {"_prior_u_index": [p.source_to_target for p in priors], "_prior_a_index": [p.target_to_source for p in priors]}
+        # sign per copy: +1 copy, -1 mirrored copy, 0 no counterpart (held at the box's centre)
+        signs = {"_prior_u_sign": [p.signs("source_to_target") for p in priors], "_prior_a_sign": [p.signs("target_to_source") for p in priors]}
+        device = next(self.parameters(), torch.empty(0)).device  # none yet while the model is being built
+        for name, value in rows.items():
+            self.register_buffer(name, torch.as_tensor(value, dtype=torch.long, device=device), persistent=False)
+        for name, value in signs.items():
+            self.register_buffer(name, torch.as_tensor(value, device=device), persistent=False)
+        self.has_action_prior = True
 
     def member(self, k: int) -> TransferModel:
         """Member ``k`` alone, as a one-member model (a single-seed model)."""
@@ -385,6 +397,21 @@ class Method:
     state_free_actions: bool = False
     #: builds D_A and D_U on actions (DCC, CycleGAN)
     action_discriminators: bool = False
+    #: the effect loss that ``train.effect_loss: auto`` gives it: "kl" (the paper) or "l1" (the public code)
+    effect_loss: str = "kl"
+
+    def check_model(self, model: TransferModel, built_for: str = "") -> None:
+        """Raise a ValueError naming what ``model`` (maps built for method ``built_for``) lacks to be trained by this method."""
+        uses_state = getattr(model.H, "uses_state", None)  # unknown for a hand-made H
+        wanted = {"P, the target-to-source action map": self.symmetric and model.P is None,
+                  "the source's forward model T_X": self.forward_model and model.T_X is None,
+                  "the action discriminators D_A, D_U": self.action_discriminators and model.D_A is None,
+                  "state-free action maps (a -> u)": self.state_free_actions and uses_state is True,
+                  "action maps that read the state": not self.state_free_actions and uses_state is False}
+        missing = [name for name, lacking in wanted.items() if lacking]
+        if missing:
+            raise ValueError(f"maps built{f' for method {built_for!r}' if built_for else ''} cannot be trained by method "
+                             f"{self.name!r}: it needs {', '.join(missing)}")
 
     def build(self, x_dim: int, a_low, a_high, y_dim: int, u_low, u_high, nets: NetConfig,
               action_prior: ActionPriorConfig | Sequence[ActionPriorConfig] | None = None,
@@ -450,6 +477,7 @@ METHODS: dict[str, Method] = {
         symmetric=True,  # P is built (and saved) but never trained: the public code keeps it at the prior
         selection_terms=("state_cycle", "effect_FH", "effect_prior_GP"),
         needs_action_prior=True,
+        effect_loss="l1",
     ),
     "ecc-prior-relabel": Method(
         "ecc-prior-relabel",
@@ -460,6 +488,7 @@ METHODS: dict[str, Method] = {
         symmetric=True,
         selection_terms=("state_cycle", "effect_FH", "effect_prior_GP", "effect_relabel_H"),
         needs_action_prior=True,
+        effect_loss="l1",
     ),
     "cyclegan": Method(
         "cyclegan",

@@ -38,6 +38,7 @@ def test_the_smoke_bench_writes_table_json_and_csv_for_every_method(smoke):
     assert len(rows) == 1 + 12 and rows[0].startswith("pair,variant,method,criterion,seed")
     table = (smoke / "TABLE.md").read_text()
     assert "reward-free selection" in table and "target-return selection" in table and "| pointmass-linear |" in table
+    assert "| holding still |" in table and all(np.isfinite(c["holding_still"]) for c in results["cells"])
     # the target-return runs read target rewards, the reward-free ones never
     uses = {r["run"]["criterion"]: r["selection"].get("uses_target_reward") for r in results["runs"] if r["run"]["method"] == "ecc"}
     assert uses == {"unpaired": False, "target-return": True}
@@ -56,6 +57,12 @@ def test_rerunning_recomputes_nothing_and_an_interrupted_bench_resumes(smoke):
     assert resumed.computed == 1 and lost.exists()
     assert all(p.stat().st_mtime_ns == t for p, t in kept.items())  # nothing already saved was touched
     assert (smoke / "TABLE.md").read_text() == before  # the same run computes the same result
+    # a baselines file from before the holding-still row gets the row; what it held stays
+    path = next((smoke / "baselines").glob("*.json"))
+    full = json.loads(path.read_text())
+    path.write_text(json.dumps({k: v for k, v in full.items() if k != "still"}))
+    assert run_bench(load_bench(SMOKE), out=smoke, progress=False, make_missing=False).computed == 0
+    assert json.loads(path.read_text()) == full and (smoke / "TABLE.md").read_text() == before
 
 
 def test_runs_share_their_datasets_and_sharing_changes_no_result(smoke):
@@ -77,6 +84,15 @@ def test_a_bench_that_changes_a_setting_is_a_new_run():
     base = {r.key() for r in spec.runs()}
     changed = BenchSpec(**{**spec.__dict__, "set": [*spec.set, "train.phase2_steps=101"]})
     assert not base & {r.key() for r in changed.runs()}
+
+
+def test_auto_effect_loss_and_the_value_it_gives_are_one_run():
+    spec = load_bench(SMOKE)  # the synthetic pair's config pins the KL: unpin it, then name each method's own
+    auto = BenchSpec(**{**spec.__dict__, "set": [*spec.set, "train.effect_loss=auto"]})
+    explicit = BenchSpec(**{**spec.__dict__, "set": [*spec.set, "train.effect_loss=kl"],
+                            "method_set": {"ecc-prior": ["train.effect_loss=l1"]}})
+    keys = {r.key() for r in auto.runs()}
+    assert keys == {r.key() for r in explicit.runs()} and keys != {r.key() for r in spec.runs()}
 
 
 def test_bad_bench_files_fail_before_any_work(tmp_path):

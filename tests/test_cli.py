@@ -18,7 +18,7 @@ def test_transfer_then_evaluate(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["transfer", "pointmass-linear", "--out", str(out), *SETS]) == 0
     results = json.loads((out / "results.json").read_text())
-    assert results["method"] == "ecc" and results["selection"]["uses_target_reward"] is False
+    assert results["method"] == "ecc-prior" and results["selection"]["uses_target_reward"] is False  # the default recipe
     assert len(results["transfer"]["returns"]) == 2
     assert "oracle_in_source" in results and "random_policy_in_target" in results and "still_in_target" in results
     rows = list(csv.DictReader((out / "alignment.csv").open()))

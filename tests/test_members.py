@@ -14,7 +14,7 @@ from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
 
 #: 500 map steps (250 in each phase) logged every 50, on small data: seconds of CPU.
 STEPS = ["data.episodes=20", "train.phase1_steps=250", "train.phase2_steps=250", "train.log_every=50", "train.select_every=50"]
-TERMS = ("total", "adversarial", "state_cycle", "effect_FH", "effect_GP")
+TERMS = ("total", "adversarial", "state_cycle", "effect_FH", "effect_GP", "effect_prior_FH", "effect_prior_GP")
 
 
 def curves(report) -> np.ndarray:

@@ -18,6 +18,7 @@ SMALL = {
     "nets": {"map_hidden": [32, 32], "action_map_hidden": [32, 32], "discriminator_hidden": [32, 32], "inverse_hidden": [32, 32]},
     "inverse_dynamics": {"steps": 200},
     "train": {"iterations": 1, "phase1_steps": 100, "phase2_steps": 100, "log_every": 50, "select_every": 50},
+    "action_prior": {"source_to_target": [0, 0], "target_to_source": [0]},  # both motors copy the one (the default method reads it)
 }
 
 
@@ -101,6 +102,14 @@ def test_arguments_left_out_take_the_config_values():
     assert env.config.method == "ecc-nosym" and env.config.seed == 7
 
 
+def test_the_default_recipe_is_the_public_codes_and_ecc_the_papers():
+    env = CrossDomainTransferWrapper(gym.make("MorphTransfer/PointMassLinear-v0"), "MorphTransfer/PointMass-v0")
+    assert env.config.method == "ecc-prior" and env.config.resolved_effect_loss() == "l1"
+    paper = morphtransfer.maps.resolve_config(None, method="ecc")
+    assert paper.train.effect_loss == "auto" and paper.resolved_effect_loss() == "kl"
+    assert morphtransfer.maps.resolve_config({"train": {"effect_loss": "kl"}}).resolved_effect_loss() == "kl"  # a given value wins
+
+
 @pytest.fixture
 def collections(monkeypatch):
     """Count the collections that start."""
@@ -113,7 +122,7 @@ def collections(monkeypatch):
 
 
 @pytest.mark.parametrize("config, message", [
-    ({"train": {"effect_loss": "L1"}}, "train.effect_loss: 'L1' is not one of 'kl', 'l1'"),
+    ({"train": {"effect_loss": "L1"}}, "train.effect_loss: 'L1' is not one of 'auto', 'kl', 'l1'"),
     ({"train": {"adversarial_loss": "wgan"}}, "train.adversarial_loss"),
     ({"train": {"loss_reduction": "max"}}, "train.loss_reduction"),
     ({"selection": {"criterion": "best"}}, "selection.criterion"),
@@ -123,6 +132,8 @@ def collections(monkeypatch):
     ({"train": {"iterations": "three"}}, "expected an integer"),
     ({"trian": {"iterations": 1}}, "unknown key"),
     ({"method": "ecc-prior", "action_prior": {"source_to_target": [0, 0, 0], "target_to_source": [0]}}, "3 entries"),
+    # the default method with no pairing, robots that are not MuJoCo models, no policy to discover one with
+    ({"action_prior": {"source_to_target": [], "target_to_source": []}}, r"needs an action prior.*fit\(policy=\.\.\.\)"),
 ])
 def test_bad_config_fails_before_any_data_is_collected(collections, config, message):
     with pytest.raises((ValueError, TypeError), match=message):

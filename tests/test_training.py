@@ -25,22 +25,41 @@ def test_deterministic_inverse_model_never_trains_its_std(synthetic_data):
         assert torch.equal(model.net[-1].weight[0, 2:], std_rows) == deterministic
 
 
-@pytest.mark.parametrize("method", ["ecc", "ecc-prior"])
-def test_l1_effect_loss_uses_deterministic_inverse_models(synthetic_data, method):
+@pytest.mark.parametrize("method, effect_loss, deterministic", [
+    ("ecc", "l1", True), ("ecc-prior", "l1", True),
+    ("ecc-prior", "auto", True), ("ecc", "auto", False),  # auto: the public code's L1 for ecc-prior, the paper's KL for ecc
+])
+def test_l1_effect_loss_uses_deterministic_inverse_models(synthetic_data, method, effect_loss, deterministic):
     source, target = synthetic_data
-    config = tiny_config("train.effect_loss=l1", f"method={method}")
+    config = tiny_config(f"train.effect_loss={effect_loss}", f"method={method}")
+    assert config.resolved_effect_loss() == ("l1" if deterministic else "kl")
     untrained = untrained_maps(config, source, target).model  # the fit starts from the same initialisation
     maps, report = fit(source, target, config=config, progress=False)
     pairs = ((untrained.inv_X, maps.model.inv_X), (untrained.inv_Y, maps.model.inv_Y))
-    # the rows of the last layer that give the std never change
-    assert all(torch.equal(a.net[-1].weight[:, len(a.low):], b.net[-1].weight[:, len(b.low):]) for a, b in pairs)
+    # the rows of the last layer that give the std never change with deterministic inverse models
+    std_kept = [torch.equal(a.net[-1].weight[:, len(a.low):], b.net[-1].weight[:, len(b.low):]) for a, b in pairs]
+    assert all(std_kept) if deterministic else not any(std_kept)
     assert not all(torch.equal(a.net[-1].weight, b.net[-1].weight) for a, b in pairs)  # the means did train
     effects = [h["effect_FH"] for h in report.history if "effect_FH" in h]
     assert effects and all(0 <= e < float("inf") for e in effects)
 
 
+def test_init_maps_of_another_method_take_this_fits_prior_or_say_what_they_lack(synthetic_data):
+    source, target = synthetic_data
+    ecc = untrained_maps(tiny_config("method=ecc"), source, target)  # built without the joint pairing
+    assert not ecc.model.has_action_prior
+    config = tiny_config("method=ecc-prior", "train.phase1_steps=20", "train.phase2_steps=20", "inverse_dynamics.steps=20")
+    maps, report = fit(source, target, config=config, init=ecc, progress=False)
+    assert maps.model.has_action_prior and not ecc.model.has_action_prior  # init itself is never changed
+    assert maps.model._prior_u_index.tolist() == [config.action_prior.source_to_target]
+    assert any("effect_prior_FH" in h for h in report.history)
+    nosym = untrained_maps(tiny_config("method=ecc-nosym"), source, target)  # no P
+    with pytest.raises(ValueError, match="built for method 'ecc-nosym' cannot be trained by method 'ecc': it needs P"):
+        fit(source, target, config=tiny_config("method=ecc"), init=nosym, progress=False)
+
+
 def test_unknown_effect_loss_is_refused():
-    with pytest.raises(ValueError, match="train.effect_loss: 'mse' is not one of 'kl', 'l1'"):
+    with pytest.raises(ValueError, match="train.effect_loss: 'mse' is not one of 'auto', 'kl', 'l1'"):
         tiny_config("train.effect_loss=mse")
 
 

@@ -21,6 +21,7 @@ train:
   lr_maps: 0.001
   log_every: 250
   select_every: 250
+  effect_loss: kl        # the paper's Gaussian KL for every method: the committed synthetic results ran so
 # The joint pairing for method ecc-prior: target motor 0 is source motor 1 and the
 # other way round (the pair's true H* = S a[perm] with perm = [1, 0]). It states which
 # motor drives which and, by copying, that each pushes the same way; it does not say

@@ -3,3 +3,4 @@
 # morphtransfer transfer halfcheetah-3leg --method ecc-prior --preset fixed-state-maps
 train:
   phase2_state_lr_scale: 0.0
+  effect_loss: kl          # the paper's Gaussian KL, as the runs that made this preset
