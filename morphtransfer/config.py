@@ -547,7 +547,7 @@ class TransferConfig:
         """``train.effect_loss``, with ``"auto"`` read as the method's own (``"kl"`` or ``"l1"``)."""
         from morphtransfer.methods import METHODS
 
-        return METHODS[self.method].effect_loss if self.train.effect_loss == "auto" else self.train.effect_loss
+        return METHODS[self.method].effect_loss_of(self.train.effect_loss)
 
 
 _NESTED.update(

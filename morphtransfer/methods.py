@@ -400,6 +400,10 @@ class Method:
     #: the effect loss that ``train.effect_loss: auto`` gives it: "kl" (the paper) or "l1" (the public code)
     effect_loss: str = "kl"
 
+    def effect_loss_of(self, setting: str) -> str:
+        """The effect loss a ``train.effect_loss`` setting gives this method: ``"auto"`` is its own."""
+        return self.effect_loss if setting == "auto" else setting
+
     def check_model(self, model: TransferModel, built_for: str = "") -> None:
         """Raise a ValueError naming what ``model`` (maps built for method ``built_for``) lacks to be trained by this method."""
         uses_state = getattr(model.H, "uses_state", None)  # unknown for a hand-made H

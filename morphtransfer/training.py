@@ -304,7 +304,7 @@ def fit_maps(
     ty = [raw_tensors(t, ("y", "u", "y_next")) for t in targets]
     source_norms, target_norms = [s.normalizer for s in sources], [t.normalizer for t in targets]
 
-    options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean", effect=method.effect_loss if train.effect_loss == "auto" else train.effect_loss)
+    options = LossOptions(adversarial=train.adversarial_loss, per_dim=train.loss_reduction == "mean", effect=method.effect_loss_of(train.effect_loss))
     # Each member's noise stream: what torch's global stream would be after torch.manual_seed(seed).
     noise = [torch.Generator().manual_seed(s) for s in seeds]
     inverse_noise = None if options.deterministic_inverse else noise
