@@ -242,17 +242,20 @@ def machine() -> dict[str, Any]:
     return {"host": platform.node(), "cpus": os.cpu_count(), "python": platform.python_version(), **library_versions()}
 
 
-def baselines(pair_name: str, config: TransferConfig) -> dict[str, Any]:
+BASELINE_ROWS = {"oracle": "oracle_in_source", "random": "random_policy_in_target", "still": "still_in_target"}
+
+
+def baselines(pair_name: str, config: TransferConfig, names: Sequence[str] = tuple(BASELINE_ROWS)) -> dict[str, Any]:
     """The returns of the source policy in its own robot (the oracle), of random actions in the target and of the target
-    holding still (its action box's centre at every step)."""
+    holding still (its action box's centre at every step); ``names``: which of them."""
     import morphtransfer_envs
     from morphtransfer import zoo
     from morphtransfer.evaluation import reference_returns
 
     pair = morphtransfer_envs.get_pair(pair_name)
-    rows = reference_returns(pair.source_id, pair.target_id, zoo.load_policy(pair.source_id), config.eval)
-    return {"oracle": rows["oracle_in_source"]["returns"], "random": rows["random_policy_in_target"]["returns"],
-            "still": rows["still_in_target"]["returns"]}
+    rows = reference_returns(pair.source_id, pair.target_id, zoo.load_policy(pair.source_id), config.eval,
+                             only=[BASELINE_ROWS[n] for n in names])
+    return {n: rows[BASELINE_ROWS[n]]["returns"] for n in names}
 
 
 def handmade_maps(pair_name: str, config: TransferConfig):
@@ -522,7 +525,7 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
                 _write_atomic(path, {"pair": run.pair, "eval": to_dict(config.eval), **baselines(run.pair, config)})
             cached = json.loads(path.read_text())
             if "still" not in cached:  # written before the row existed: add it, keep the rest as it was
-                _write_atomic(path, {**cached, "still": baselines(run.pair, config)["still"]})
+                _write_atomic(path, {**cached, **baselines(run.pair, config, ["still"])})
             references[ref] = json.loads(path.read_text())
         reference_of[keys[run]] = ref
     if not make_missing:

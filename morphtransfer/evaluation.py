@@ -270,14 +270,16 @@ class CentreActions:
         return (np.broadcast_to(self.centre, (len(obs), *self.centre.shape)).copy() if obs.ndim > 1 else self.centre.copy()), None
 
 
-def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any) -> dict[str, dict[str, Any]]:
+def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any,
+                      only: Sequence[str] | None = None) -> dict[str, dict[str, Any]]:
     """The reference rows of a transfer: the source policy in its own robot (the oracle), random actions in the target,
     and the target holding still (the action box's centre at every step).
 
     Holding still matters where a reward pays for staying alive: Ant's healthy reward makes a
     motionless ant score about 1000 in 1000 steps, a third of the oracle, with no transfer at all.
     ``source``/``target``: env IDs, instances or factories (:func:`morphtransfer.domains.as_domain`);
-    ``eval_config``: an :class:`~morphtransfer.config.EvalConfig` (episodes, seed, envs side by side).
+    ``eval_config``: an :class:`~morphtransfer.config.EvalConfig` (episodes, seed, envs side by side);
+    ``only``: the rows to run (default: all three).
     """
     from morphtransfer.domains import as_domain
 
@@ -287,6 +289,8 @@ def reference_returns(source: Any, target: Any, policy: Policy, eval_config: Any
     rows = (("oracle_in_source", source_domain, "source", policy), ("random_policy_in_target", target_domain, "target", None),
             ("still_in_target", target_domain, "target", CentreActions(target_domain.action_space)))
     for key, domain, role, who in rows:
+        if only is not None and key not in only:
+            continue
         out[key] = evaluate_in_env(domain.make_env(role), who, e.episodes, e.seed, num_envs=e.num_envs, make_env=domain.env_factory())
     return out
 
