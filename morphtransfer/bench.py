@@ -23,6 +23,9 @@ reported with its cell after the others have finished and been saved. Runs go to
 worker processes (``workers``) or, with ``ray_address``, to a Ray cluster (optional
 extra ``[ray]``), one task per run with its CPU request. ``handmade`` is a reference
 row, not a method: the pair's hand-made maps (:func:`handmade_maps`), run once per pair.
+A fit made outside the bench with a run's config (``morphtransfer transfer``, which saves
+its maps) is taken in as that run by :func:`adopt_fit` (``morphtransfer bench FILE
+--adopt DIR``): its maps are evaluated again as the run's, and the fit is not repeated.
 
 The bench writes ``results.json`` (runs and cells), ``results.csv`` (one row per run)
 and ``TABLE.md`` (Table I's layout, one table per criterion): per cell the mean +- std
@@ -113,19 +116,7 @@ class Run:
         import morphtransfer_envs
 
         pair = morphtransfer_envs.get_pair(self.pair)
-        full = self.config()
-        config = to_dict(full)
-        if not {"realism", "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
-            config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
-        if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
-            del config["selection"]["record"]
-        if not full.rounds.rounds:  # no policy-data rounds: likewise
-            del config["rounds"]
-        if not full.train.ema_decay:  # no weight averaging: likewise
-            del config["train"]["ema_decay"]
-        if full.train.adversarial_data == "all":  # the loop's behaviour before the option
-            del config["train"]["adversarial_data"]
-        config["train"]["effect_loss"] = full.resolved_effect_loss()  # "auto" and the value it gives are the same run
+        config = _identity(self.config())
         ident = {"format": RUN_FORMAT, "pair": [pair.name, pair.source_id, pair.target_id], "config": config,
                  "criterion": self.criterion}  # the config holds the method
         if self.method == HANDMADE:  # only the maps and the evaluation decide it
@@ -137,6 +128,23 @@ class Run:
     @property
     def cell(self) -> str:
         return f"{self.pair} / {self.method}" + (f" / {self.variant}" if self.variant else "") + f" / {self.criterion}"
+
+
+def _identity(full: TransferConfig) -> dict[str, Any]:
+    """The config as it identifies a run: settings that change nothing in it left out, in JSON's types."""
+    config = json.loads(json.dumps(to_dict(full), default=str))
+    if not {"realism", "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
+        config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
+    if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
+        del config["selection"]["record"]
+    if not full.rounds.rounds:  # no policy-data rounds: likewise
+        del config["rounds"]
+    if not full.train.ema_decay:  # no weight averaging: likewise
+        del config["train"]["ema_decay"]
+    if full.train.adversarial_data == "all":  # the loop's behaviour before the option
+        del config["train"]["adversarial_data"]
+    config["train"]["effect_loss"] = full.resolved_effect_loss()  # "auto" and the value it gives are the same run
+    return config
 
 
 @dataclass
@@ -341,10 +349,7 @@ def run_one(run: Run, data_dir: str | None = None) -> dict[str, Any]:
 
     import morphtransfer_envs
     from morphtransfer import zoo
-    from morphtransfer.domains import as_domain
-    from morphtransfer.evaluation import evaluate_transfer
     from morphtransfer.maps import fit
-    from morphtransfer.wrapper import CrossDomainTransferWrapper
 
     torch.set_num_threads(run.threads)
     pair, config = morphtransfer_envs.get_pair(run.pair), run.config()
@@ -359,15 +364,92 @@ def run_one(run: Run, data_dir: str | None = None) -> dict[str, Any]:
         maps, report = fit(source, target_data, config=config, policy=policy, progress=False)
         selection, action_prior = report.selection, report.action_prior
     fit_seconds = time.time() - start
+    return {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run, maps, policy), "selection": selection,
+            "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1), "seconds": round(time.time() - start, 1),
+            "machine": machine()}
+
+
+def _evaluation(run: Run, maps, policy) -> dict[str, Any]:
+    """The run's evaluation of ``maps``: the transferred policy's returns and alignment error, with the run's ``eval``."""
+    import morphtransfer_envs
+    from morphtransfer.domains import as_domain
+    from morphtransfer.evaluation import evaluate_transfer
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    pair, e = morphtransfer_envs.get_pair(run.pair), run.config().eval
     target = as_domain(pair.target_id, "target")
-    e = config.eval
     result = evaluate_transfer(CrossDomainTransferWrapper(target.make_env("target"), maps), policy, episodes=e.episodes, seed=e.seed,
                                deterministic=e.deterministic, source_coords=pair.source_coords, target_coords=pair.target_coords,
                                num_envs=e.num_envs, make_env=target.env_factory())
-    return {"run": dataclasses.asdict(run), "key": run.key(), "returns": result["returns"], "success_rate": result.get("success_rate"),
-            "alignment_l2_per_step": result.get("alignment_l2_per_step"), "alignment_l2_mean": result.get("alignment_l2_mean"),
-            "selection": selection, "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1),
-            "seconds": round(time.time() - start, 1), "machine": machine()}
+    return {"returns": result["returns"], "success_rate": result.get("success_rate"),
+            "alignment_l2_per_step": result.get("alignment_l2_per_step"), "alignment_l2_mean": result.get("alignment_l2_mean")}
+
+
+def _fit_settings(config: TransferConfig) -> dict[str, Any]:
+    """Everything in ``config`` that decides a fit, flattened (``train.phase1_steps``: value): all but ``eval``."""
+    data = _identity(config)
+    data.pop("eval")
+
+    def flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for k, v in d.items():
+            out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+        return out
+
+    return flat(data)
+
+
+def adopt_fit(spec: BenchSpec, folder: str | Path, out: str | Path | None = None) -> tuple[Run, Path, bool]:
+    """Take a fit made outside the bench (a ``morphtransfer transfer`` run folder) in as the bench run it is.
+
+    The folder's ``config.json`` must equal one of ``spec``'s runs' configs in everything that
+    decides the fit (:func:`_fit_settings`; settings the folder predates read as their
+    defaults, which keep the behaviour from before each existed). Its maps (``model.pt``, whose
+    own config must be the same) are evaluated again with the run's ``eval`` settings, so the
+    record is what the bench itself would write; the fit's selection and wall time come from its
+    ``results.json``, and ``adopted_from`` names the folder. A fit is deterministic given its
+    config and data, so this is the run the bench would make, without its fit's hours. Returns
+    the run, its ``run.json`` and whether it was added (a run already in ``out`` is left as it is).
+    """
+    import torch
+
+    import morphtransfer_envs
+    from morphtransfer import zoo
+    from morphtransfer.config import transfer_config_from_dict
+    from morphtransfer.domains import as_domain
+    from morphtransfer.maps import TransferMaps
+
+    folder = Path(folder)
+    for name in ("config.json", "results.json", "model.pt"):
+        if not (folder / name).exists():
+            raise FileNotFoundError(f"{folder}: no {name}; a fit to adopt is a 'morphtransfer transfer' run folder "
+                                    "(config.json, results.json and model.pt)")
+    settings = _fit_settings(transfer_config_from_dict(json.loads((folder / "config.json").read_text())))
+    own_settings = {r: _fit_settings(r.config()) for r in spec.runs() if r.method != HANDMADE}
+    differences = {r: sorted(k for k in settings.keys() | own.keys() if settings.get(k) != own.get(k)) for r, own in own_settings.items()}
+    if not differences:
+        raise ValueError(f"bench {spec.name!r} fits nothing (only reference rows): there is no run to adopt {folder} as")
+    run = min(differences, key=lambda r: len(differences[r]))
+    if differences[run]:
+        own = own_settings[run]
+        listed = "; ".join(f"{k}: {own.get(k)!r} in the bench, {settings.get(k)!r} in the folder" for k in differences[run])
+        raise ValueError(f"{folder}: no run of bench {spec.name!r} has this fit's config; the closest ({run.cell}, "
+                         f"seed {run.seed}) differs in {listed}")
+    path = Path(out or f"runs/bench/{spec.name}") / "runs" / run.key() / "run.json"
+    if path.exists():
+        return run, path, False
+    pair = morphtransfer_envs.get_pair(run.pair)
+    maps = TransferMaps.load(folder / "model.pt", as_domain(pair.target_id, "target").make_env("target"))
+    if _fit_settings(maps.config) != settings:
+        raise ValueError(f"{folder}: model.pt was not fitted with the folder's config.json")
+    torch.set_num_threads(run.threads)
+    start, fitted = time.time(), json.loads((folder / "results.json").read_text())
+    record = {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run, maps, zoo.load_policy(pair.source_id)),
+              "selection": fitted["selection"], "action_prior": fitted.get("action_prior", {"found_by": "given in the config"}),
+              "fit_seconds": fitted.get("fit_seconds"), "seconds": round(time.time() - start, 1), "machine": machine(),
+              "adopted_from": {"folder": str(folder), "evaluated_again": True}}
+    _write_atomic(path, record)
+    return run, path, True
 
 
 # ---------------------------------------------------------------------------- statistics
@@ -576,7 +658,7 @@ def write_tables(spec: BenchSpec, out: Path, records: list[dict[str, Any]]) -> N
                       "seeds": sorted(r["run"]["seed"] for r in rs), "per_seed": seed_means, **summary,
                       "oracle": oracle, "random": random, "holding_still": still, "paper": paper,
                       "ours_over_paper": summary["mean"] / paper if paper else None,
-                      "fit_seconds": sum(r["fit_seconds"] for r in rs)})
+                      "fit_seconds": sum(r["fit_seconds"] for r in rs), "adopted": sum(1 for r in rs if r.get("adopted_from"))})
     (out / "results.json").write_text(json.dumps({"bench": dataclasses.asdict(spec), "cells": cells,
                                                   "runs": [{k: v for k, v in r.items() if k != "reference"} for r in records]},
                                                  indent=2))
@@ -604,7 +686,9 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
              "closed (and of the oracle's return, where it is positive); and, where the paper has the cell, its number "
              "and ours / paper. Oracle: the source policy in the source robot; random actions: in the target robot; "
              "holding still: the target sent its action box's centre at every step (a robot paid for staying alive "
-             "scores there with no transfer at all).", ""]
+             "scores there with no transfer at all)."
+             + (" \"k adopted\": k of the cell's fits were made outside the bench with the run's config and evaluated "
+                "here as the run (`morphtransfer bench --adopt`)." if any(c.get("adopted") for c in cells) else ""), ""]
     for criterion in spec.criteria:
         lines += [f"## {names[criterion]}", "", "| pair | oracle | random actions | holding still | " + " | ".join(spec.methods) + " |",
                   "|---|---|---|---|" + "---|" * len(spec.methods)]
@@ -630,6 +714,8 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
                     text += f"<br>success {c['success_rate']:.0%}"
                 if method != HANDMADE and len(c["per_seed"]) < len(spec.seeds):
                     text += f"<br>{len(c['per_seed'])} of {len(spec.seeds)} seeds"
+                if c.get("adopted"):
+                    text += f"<br>{c['adopted']} adopted"
                 if c["ours_over_paper"] is not None:
                     text += f"<br>paper {c['paper']:g}: ×{c['ours_over_paper']:.2f}"
                 row.append(text)

@@ -347,11 +347,17 @@ def cmd_transfer(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from morphtransfer.bench import load_bench, run_bench
+    from morphtransfer.bench import adopt_fit, load_bench, run_bench
 
     spec = load_bench(args.file)
+    for folder in args.adopt or []:
+        run, path, added = adopt_fit(spec, folder, args.out)
+        returns = json.loads(path.read_text())["returns"]
+        mean = sum(returns) / len(returns)
+        print(f"{folder}: {'adopted as' if added else 'already in the bench as'} {run.cell}, seed {run.seed}: {mean:.1f} ({path.parent})")
     cache = {} if args.data_cache is None else {"data_cache": None if args.data_cache == "none" else args.data_cache}
-    result = run_bench(spec, out=args.out, workers=args.workers, ray_address=args.ray, make_missing=not args.tables_only, **cache)
+    result = run_bench(spec, out=args.out, workers=args.workers, ray_address=args.ray,
+                       make_missing=not (args.tables_only or args.adopt), **cache)
     missing = len(spec.runs()) - len(result.runs)
     print(f"bench {spec.name}: {len(result.runs)} runs ({result.computed} computed, {len(result.runs) - result.computed} read back"
           + (f", {missing} missing" if missing else "") + f"); wrote {result.out / 'TABLE.md'}, results.json, results.csv")
@@ -444,6 +450,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=1, help="local worker processes, one run each (default 1)")
     p.add_argument("--ray", metavar="ADDRESS", help="send each run to this Ray cluster as a task (optional extra [ray])")
     p.add_argument("--tables-only", action="store_true", help="write the tables from the runs already made; make none")
+    p.add_argument("--adopt", nargs="+", metavar="DIR", help="take these 'morphtransfer transfer' run folders in as the bench runs "
+                   "whose config they have (their maps evaluated again), then write the tables; makes no other run")
     p.set_defaults(func=cmd_bench)
     return parser
 

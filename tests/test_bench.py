@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from morphtransfer.bench import BenchSpec, iqm, iqm_interval, load_bench, run_bench
+from morphtransfer.bench import BenchSpec, adopt_fit, iqm, iqm_interval, load_bench, run_bench
 from morphtransfer.cli import main
 
 SMOKE = Path(__file__).resolve().parent.parent / "benchmarks" / "smoke.yaml"
@@ -77,6 +78,37 @@ def test_runs_share_their_datasets_and_sharing_changes_no_result(smoke):
     datasets[0].write_bytes(b"not a dataset")  # a damaged cache file is collected again
     assert run_one(run, data_dir=str(cache))["returns"] == recorded["returns"]
     assert datasets[0].stat().st_size > 1000
+
+
+def test_a_fit_made_by_transfer_is_adopted_as_the_bench_run_it_is(smoke, tmp_path):
+    spec = load_bench(SMOKE)
+    run = next(r for r in spec.runs() if r.method == "ecc-prior" and r.criterion == "unpaired")
+    sets = [*spec.set, f"train.threads={run.threads}", f"selection.criterion={run.criterion}"]
+    fitted = tmp_path / "fit"
+    assert main(["transfer", run.pair, "--method", run.method, "--seed", str(run.seed), *[a for s in sets for a in ("--set", s)],
+                 "--out", str(fitted)]) == 0
+    out = tmp_path / "bench"
+    other = tmp_path / "other"  # the same fit with one setting changed in its config: no run of the bench
+    shutil.copytree(fitted, other)
+    config = json.loads((other / "config.json").read_text())
+    config["train"]["phase2_steps"] += 1
+    (other / "config.json").write_text(json.dumps(config))
+    with pytest.raises(ValueError, match="train.phase2_steps: 100 in the bench, 101 in the folder"):
+        adopt_fit(spec, other, out)
+    (other / "model.pt").unlink()
+    with pytest.raises(FileNotFoundError, match="no model.pt"):
+        adopt_fit(spec, other, out)
+    assert not out.exists()
+
+    adopted, path, added = adopt_fit(spec, fitted, out)
+    assert adopted == run and added and path == out / "runs" / run.key() / "run.json"
+    record, made = json.loads(path.read_text()), json.loads((smoke / "runs" / run.key() / "run.json").read_text())
+    assert record["returns"] == made["returns"]  # the bench's own fit of this run: the same maps
+    assert record["selection"]["chosen"] == made["selection"]["chosen"] and record["adopted_from"]["folder"] == str(fitted)
+    kept = path.stat().st_mtime_ns
+    assert adopt_fit(spec, fitted, out)[2] is False and path.stat().st_mtime_ns == kept  # adopted once, never again
+    assert run_bench(spec, out=out, progress=False, make_missing=False).computed == 0
+    assert "1 adopted" in (out / "TABLE.md").read_text()
 
 
 def test_a_bench_that_changes_a_setting_is_a_new_run():

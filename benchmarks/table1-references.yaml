@@ -1,0 +1,9 @@
+# The reference rows of table1.yaml on the cheetah and the ant, made first because they
+# fit nothing: untrained maps (random, per seed) and the hand-made maps (once, where the
+# pair defines them). The same runs as table1.yaml's (same configs, so the same hashes).
+#   morphtransfer bench benchmarks/table1-references.yaml --out results/bench/table1
+name: table1-references
+pairs: [halfcheetah-3leg, ant-5leg]
+methods: [random, handmade]
+seeds: 0-4
+criteria: [unpaired]
