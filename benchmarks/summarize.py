@@ -7,7 +7,7 @@
 Inputs: ``results/*/results.json`` (what ``morphtransfer transfer PAIR --seed S --out
 results/NAME`` wrote), ``results/batched/*/`` (``--seeds 0-4``), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
 ``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``), ``results/synthetic/discovery.json``
-(``benchmarks/discover_pairing.py``), ``results/reference-rows.json`` (``benchmarks/reference_rows.py``), ``results/rounds/*.json`` (``benchmarks/rounds_study.py``). A table sits in a
+(``benchmarks/discover_pairing.py``), ``results/reference-rows.json`` (``benchmarks/reference_rows.py``), ``results/rounds/*.json`` (``benchmarks/rounds_study.py``), ``results/bench/table1/results.json`` (``morphtransfer bench``). A table sits in a
 Markdown file between ``<!-- summarize:NAME -->`` and ``<!-- /summarize -->``.
 """
 
@@ -224,7 +224,39 @@ def synthetic_rounds_table() -> list[str]:
     return out
 
 
-TABLES = {"synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
+#: Table I's columns in the paper's order, and how the README names them.
+TABLE1_METHODS = {"ecc": "ECC as written", "ecc-nosym": "ECC w/o symmetric", "ecc-prior": "ECC, public code's recipe",
+                  "dcc": "DCC", "cyclegan": "CycleGAN", "random": "random maps", "handmade": "hand-made maps"}
+
+
+def table1_table() -> list[str]:
+    """Table I as far as it is made (``results/bench/table1/results.json``, reward-free selection): per cell the mean
+    ± std over the seeds run, how many, and the paper's number with ours / paper."""
+    cells = json.loads((RESULTS / "bench" / "table1" / "results.json").read_text())["cells"]
+    by = {(c["pair"], c["method"]): c for c in cells if c["criterion"] in ("unpaired", "none") and not c["variant"]}
+    pairs = list(dict.fromkeys(c["pair"] for c in cells))
+    rows = ["| pair | oracle | holding still | " + " | ".join(TABLE1_METHODS.values()) + " |",
+            "|---|---|---|" + "---|" * len(TABLE1_METHODS)]
+    for pair in pairs:
+        any_cell = next(c for (p, _), c in by.items() if p == pair)
+        row = [pair, f"{any_cell['oracle']:.1f}", f"{any_cell['holding_still']:.1f}"]
+        for method in TABLE1_METHODS:
+            c = by.get((pair, method))
+            if c is None:
+                row.append("–")
+                continue
+            if method == "handmade":  # fixed maps: no seed
+                row.append(f"{c['mean']:.1f}")
+                continue
+            text = f"{c['mean']:.1f} ± {c['std']:.1f} ({c['n_seeds']} seed{'s' if c['n_seeds'] > 1 else ''})"
+            if c.get("paper") is not None:  # a ratio only means something against a positive return
+                text += f"; paper {c['paper']:g}" + (f", ×{c['ours_over_paper']:.2f}" if c["paper"] > 0 else "")
+            row.append(text)
+        rows.append("| " + " | ".join(row) + " |")
+    return rows
+
+
+TABLES = {"table1": table1_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
 FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 

@@ -378,10 +378,8 @@ def fit_members(
         method = get_method(base.method)
         method.check_model(model, init.config.method)
         if method.needs_action_prior:  # the pairing is config, not learned state: this fit's config gives it
+            method.check_action_priors(priors_of_members)
             model.set_action_prior(priors_of_members[0])
-            if not model.has_action_prior:
-                raise ValueError(f"method {method.name!r} needs an action prior: set action_prior.source_to_target and "
-                                 "action_prior.target_to_source in the config")
 
     d = base.data
     kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)

@@ -417,6 +417,12 @@ class Method:
             raise ValueError(f"maps built{f' for method {built_for!r}' if built_for else ''} cannot be trained by method "
                              f"{self.name!r}: it needs {', '.join(missing)}")
 
+    def check_action_priors(self, priors: Sequence[ActionPriorConfig | None]) -> None:
+        """Fail, naming what to set, if the method needs an action prior and a member has none."""
+        if self.needs_action_prior and not all(p is not None and p.given for p in priors):
+            raise ValueError(f"method {self.name!r} needs an action prior: set action_prior.source_to_target and "
+                             "action_prior.target_to_source in the pair's config")
+
     def build(self, x_dim: int, a_low, a_high, y_dim: int, u_low, u_high, nets: NetConfig,
               action_prior: ActionPriorConfig | Sequence[ActionPriorConfig] | None = None,
               seeds: Sequence[int] | None = None) -> TransferModel:
@@ -426,9 +432,7 @@ class Method:
         side by side). ``seeds=None``: one member, initialised from torch's current random state.
         """
         priors = [action_prior] if isinstance(action_prior, ActionPriorConfig) or action_prior is None else list(action_prior)
-        if self.needs_action_prior and not all(p is not None and p.given for p in priors):
-            raise ValueError(f"method {self.name!r} needs an action prior: set action_prior.source_to_target and "
-                             "action_prior.target_to_source in the pair's config")
+        self.check_action_priors(priors)
         if len(priors) > 1 and len(priors) != len(seeds or [None]):
             raise ValueError(f"{len(priors)} action priors for {len(seeds or [None])} members")
 
