@@ -424,6 +424,10 @@ def adopt_fit(spec: BenchSpec, folder: str | Path, out: str | Path | None = None
         if not (folder / name).exists():
             raise FileNotFoundError(f"{folder}: no {name}; a fit to adopt is a 'morphtransfer transfer' run folder "
                                     "(config.json, results.json and model.pt)")
+    fitted = json.loads((folder / "results.json").read_text())
+    if fitted.get("seeds_fitted_together", 1) > 1:  # batched kernels round differently: another draw, not this run
+        raise ValueError(f"{folder}: fitted as one of {fitted['seeds_fitted_together']} batched seeds (--seeds); the bench "
+                         "fits each seed alone, and a batched member's maps are not the same")
     settings = _fit_settings(transfer_config_from_dict(json.loads((folder / "config.json").read_text())))
     own_settings = {r: _fit_settings(r.config()) for r in spec.runs() if r.method != HANDMADE}
     differences = {r: sorted(k for k in settings.keys() | own.keys() if settings.get(k) != own.get(k)) for r, own in own_settings.items()}
@@ -443,7 +447,7 @@ def adopt_fit(spec: BenchSpec, folder: str | Path, out: str | Path | None = None
     if _fit_settings(maps.config) != settings:
         raise ValueError(f"{folder}: model.pt was not fitted with the folder's config.json")
     torch.set_num_threads(run.threads)
-    start, fitted = time.time(), json.loads((folder / "results.json").read_text())
+    start = time.time()
     record = {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run, maps, zoo.load_policy(pair.source_id)),
               "selection": fitted["selection"], "action_prior": fitted.get("action_prior", {"found_by": "given in the config"}),
               "fit_seconds": fitted.get("fit_seconds"), "seconds": round(time.time() - start, 1), "machine": machine(),

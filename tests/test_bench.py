@@ -95,6 +95,11 @@ def test_a_fit_made_by_transfer_is_adopted_as_the_bench_run_it_is(smoke, tmp_pat
     (other / "config.json").write_text(json.dumps(config))
     with pytest.raises(ValueError, match="train.phase2_steps: 100 in the bench, 101 in the folder"):
         adopt_fit(spec, other, out)
+    shutil.copy(fitted / "config.json", other / "config.json")
+    results = json.loads((other / "results.json").read_text())
+    (other / "results.json").write_text(json.dumps({**results, "seeds_fitted_together": 5}))
+    with pytest.raises(ValueError, match="one of 5 batched seeds"):  # a member of a batched fit: another draw
+        adopt_fit(spec, other, out)
     (other / "model.pt").unlink()
     with pytest.raises(FileNotFoundError, match="no model.pt"):
         adopt_fit(spec, other, out)
