@@ -58,7 +58,7 @@ from tqdm.auto import tqdm
 if TYPE_CHECKING:
     from morphtransfer.domains import Domain
 
-from morphtransfer.config import SELECTION_CRITERIA, DataConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict
+from morphtransfer.config import SELECTION_CRITERIA, DataConfig, EvalConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict
 
 #: The paper's Table I (5 seeds x 10 episodes, mean +- std, target-return selection), for the ratio column.
 #: ``ecc-prior`` is compared with the paper's ECC too: the paper's numbers come from its public code, which
@@ -364,19 +364,19 @@ def run_one(run: Run, data_dir: str | None = None) -> dict[str, Any]:
         maps, report = fit(source, target_data, config=config, policy=policy, progress=False)
         selection, action_prior = report.selection, report.action_prior
     fit_seconds = time.time() - start
-    return {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run, maps, policy), "selection": selection,
+    return {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run.pair, config.eval, maps, policy), "selection": selection,
             "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1), "seconds": round(time.time() - start, 1),
             "machine": machine()}
 
 
-def _evaluation(run: Run, maps, policy) -> dict[str, Any]:
-    """The run's evaluation of ``maps``: the transferred policy's returns and alignment error, with the run's ``eval``."""
+def _evaluation(pair_name: str, e: EvalConfig, maps, policy) -> dict[str, Any]:
+    """The evaluation of ``maps`` with the settings ``e``: the transferred policy's returns and alignment error."""
     import morphtransfer_envs
     from morphtransfer.domains import as_domain
     from morphtransfer.evaluation import evaluate_transfer
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
-    pair, e = morphtransfer_envs.get_pair(run.pair), run.config().eval
+    pair = morphtransfer_envs.get_pair(pair_name)
     target = as_domain(pair.target_id, "target")
     result = evaluate_transfer(CrossDomainTransferWrapper(target.make_env("target"), maps), policy, episodes=e.episodes, seed=e.seed,
                                deterministic=e.deterministic, source_coords=pair.source_coords, target_coords=pair.target_coords,
@@ -448,7 +448,7 @@ def adopt_fit(spec: BenchSpec, folder: str | Path, out: str | Path | None = None
         raise ValueError(f"{folder}: model.pt was not fitted with the folder's config.json")
     torch.set_num_threads(run.threads)
     start = time.time()
-    record = {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run, maps, zoo.load_policy(pair.source_id)),
+    record = {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run.pair, run.config().eval, maps, zoo.load_policy(pair.source_id)),
               "selection": fitted["selection"], "action_prior": fitted.get("action_prior", {"found_by": "given in the config"}),
               "fit_seconds": fitted.get("fit_seconds"), "seconds": round(time.time() - start, 1), "machine": machine(),
               "adopted_from": {"folder": str(folder), "evaluated_again": True}}
