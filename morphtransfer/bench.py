@@ -15,7 +15,10 @@ pairs, the methods, the seeds and the selection criteria, and what to set on eve
     sweep: {data.episodes: [1000, 2000]}  # Table III: one run per value
 
 Each run is one fit and one evaluation (the transferred policy, plus the source policy
-in its own robot and random actions in the target, computed once per pair). A run is
+in its own robot and random actions in the target, computed once per pair); runs that
+differ in their criterion alone share one fit (:func:`shares_fit`), which scores every
+checkpoint by each of their criteria, so a second criterion costs its scoring and its
+evaluation, not a second fit. A run is
 identified by the hash of everything that decides its result (pair, method, the full
 resolved config, criterion): a finished run's ``run.json`` is read back, never
 recomputed, so an interrupted bench resumes where it stopped; a run that raises is
@@ -340,33 +343,81 @@ def cached_domain(env_id: str, role: str, seed: int, data: DataConfig, folder: s
     return Domain(domain.name, domain.observation_space, domain.action_space, env=domain.env, data=transitions)
 
 
+def shares_fit(run: Run) -> Run | None:
+    """The key under which ``run`` shares one fit with the runs that differ from it in their criterion alone; ``None``
+    where it cannot.
+
+    A fit scores its checkpoints by every criterion it records and keeps each one's best
+    (:func:`morphtransfer.maps.recorded_choice`), and no criterion changes what is trained
+    unless scoring draws from the training noise streams
+    (:meth:`~morphtransfer.methods.Method.selection_draws_noise`) or policy-data rounds
+    follow the fit. Then one fit makes the runs of every criterion, each the run a fit of
+    its own would make.
+    """
+    from morphtransfer.methods import get_method
+
+    if run.method == HANDMADE:
+        return None
+    config = run.config()
+    if config.rounds.rounds or get_method(run.method).selection_draws_noise(config.train.effect_loss):
+        return None
+    return dataclasses.replace(run, criterion="")
+
+
 def run_one(run: Run, data_dir: str | None = None) -> dict[str, Any]:
     """Fit and evaluate one run (a worker's job): the transferred policy's returns and alignment error.
 
     ``data_dir``: where the random-action datasets are cached (:func:`cached_domain`).
     """
+    return run_group([run], data_dir)[0]
+
+
+def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str, Any]]:
+    """Fit once and evaluate each of ``runs``, which differ in their criterion alone (:func:`shares_fit`): one record each.
+
+    The fit chooses by the first run's criterion and records the others'; each run is
+    evaluated with the checkpoint its own criterion chose. One run is a fit of its own.
+    """
     import torch
 
     import morphtransfer_envs
     from morphtransfer import zoo
-    from morphtransfer.maps import fit
+    from morphtransfer.maps import fit, recorded_choice
 
-    torch.set_num_threads(run.threads)
-    pair, config = morphtransfer_envs.get_pair(run.pair), run.config()
+    first = runs[0]
+    if len(runs) > 1 and any(shares_fit(r) != shares_fit(first) or shares_fit(r) is None for r in runs):
+        raise ValueError(f"runs {[r.cell for r in runs]} cannot share one fit")
+    torch.set_num_threads(first.threads)
+    pair, config = morphtransfer_envs.get_pair(first.pair), first.config()
     policy = zoo.load_policy(pair.source_id)
     start = time.time()
-    if run.method == HANDMADE:
-        maps, selection, action_prior = handmade_maps(run.pair, config), {}, {"found_by": "the pair config's action_prior"}
+    if first.method == HANDMADE:
+        chosen = {first.criterion: (handmade_maps(first.pair, config), {})}
+        action_prior: dict[str, Any] = {"found_by": "the pair config's action_prior"}
     else:
+        others = [r.criterion for r in runs[1:] if r.criterion not in config.selection.scored]
+        if others:
+            config = dataclasses.replace(config, selection=dataclasses.replace(config.selection, record=[*config.selection.record, *others]))
         source_seed, target_seed = dataset_seeds(config)
         source = cached_domain(pair.source_id, "source", source_seed, config.data, data_dir)
         target_data = cached_domain(pair.target_id, "target", target_seed, config.data, data_dir)
         maps, report = fit(source, target_data, config=config, policy=policy, progress=False)
-        selection, action_prior = report.selection, report.action_prior
+        chosen = {first.criterion: (maps, report.selection)}
+        for r in runs[1:]:
+            chosen[r.criterion] = (recorded_choice(maps, report, r.criterion), report.selection["recorded_best"][r.criterion])
+        action_prior = report.action_prior
     fit_seconds = time.time() - start
-    return {"run": dataclasses.asdict(run), "key": run.key(), **_evaluation(run.pair, config.eval, maps, policy), "selection": selection,
-            "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1), "seconds": round(time.time() - start, 1),
-            "machine": machine()}
+    records = []
+    for r in runs:
+        maps, selection = chosen[r.criterion]
+        selection = {k: v for k, v in selection.items() if k not in ("recorded", "recorded_best")}  # what a fit of its own reports
+        record = {"run": dataclasses.asdict(r), "key": r.key(), **_evaluation(r.pair, r.config().eval, maps, policy), "selection": selection,
+                  "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1), "seconds": round(time.time() - start, 1),
+                  "machine": machine()}
+        if len(runs) > 1:
+            record["fit_shared_with"] = [o.key() for o in runs if o != r]
+        records.append(record)
+    return records
 
 
 def _evaluation(pair_name: str, e: EvalConfig, maps, policy) -> dict[str, Any]:
@@ -507,49 +558,51 @@ def _write_atomic(path: Path, data: dict[str, Any]) -> None:
     tmp.replace(path)  # a run interrupted while writing leaves no half file behind
 
 
-Outcome = tuple[Run, "dict[str, Any] | Exception"]
+Outcome = tuple[tuple[Run, ...], "list[dict[str, Any]] | Exception"]
 
 
-def _executor(workers: int, ray_address: str | None, cpus: int, data_dir: str | None) -> Callable[[Sequence[Run]], Iterable[Outcome]]:
-    """A function that makes the runs and yields each with its record (or the exception it raised) as it finishes."""
+def _executor(workers: int, ray_address: str | None, cpus: int, data_dir: str | None
+              ) -> Callable[[Sequence[tuple[Run, ...]]], Iterable[Outcome]]:
+    """A function that makes the jobs (runs that share a fit, :func:`run_group`) and yields each with its records (or the
+    exception it raised) as it finishes."""
     if ray_address:
         try:
             import ray
         except ImportError as exc:
             raise ImportError("--ray needs Ray: pip install -e '.[ray]'") from exc
 
-        def on_ray(runs: Sequence[Run]) -> Iterable[Outcome]:
+        def on_ray(jobs: Sequence[tuple[Run, ...]]) -> Iterable[Outcome]:
             if not ray.is_initialized():
                 ray.init(address=ray_address)
-            task = ray.remote(num_cpus=cpus)(run_one)
-            of = {task.remote(r, data_dir): r for r in runs}
+            task = ray.remote(num_cpus=cpus)(run_group)
+            of = {task.remote(job, data_dir): job for job in jobs}
             pending = list(of)
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
                 try:
                     yield of[done[0]], ray.get(done[0])
-                except Exception as exc:  # noqa: BLE001 - reported with its run at the end
+                except Exception as exc:  # noqa: BLE001 - reported with its runs at the end
                     yield of[done[0]], exc
 
         return on_ray
 
-    def in_process(runs: Sequence[Run]) -> Iterable[Outcome]:
-        for r in runs:
+    def in_process(jobs: Sequence[tuple[Run, ...]]) -> Iterable[Outcome]:
+        for job in jobs:
             try:
-                yield r, run_one(r, data_dir)
-            except Exception as exc:  # noqa: BLE001 - reported with its run at the end
-                yield r, exc
+                yield job, run_group(job, data_dir)
+            except Exception as exc:  # noqa: BLE001 - reported with its runs at the end
+                yield job, exc
 
     if workers <= 1:
         return in_process
 
-    def on_processes(runs: Sequence[Run]) -> Iterable[Outcome]:
+    def on_processes(jobs: Sequence[tuple[Run, ...]]) -> Iterable[Outcome]:
         # spawn: torch and MuJoCo in a forked child of a process that used them are not safe
         with futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            of = {pool.submit(run_one, r, data_dir): r for r in runs}
-            for job in futures.as_completed(of):
-                exc = job.exception()
-                yield of[job], exc if exc is not None else job.result()
+            of = {pool.submit(run_group, job, data_dir): job for job in jobs}
+            for done in futures.as_completed(of):
+                exc = done.exception()
+                yield of[done], exc if exc is not None else done.result()
 
     return on_processes
 
@@ -616,17 +669,22 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
         reference_of[keys[run]] = ref
     if not make_missing:
         todo = []
+    jobs: dict[Run | tuple[Run, ...], list[Run]] = {}  # the runs still to make that differ in criterion alone: one fit
+    for run in todo:
+        jobs.setdefault(shares_fit(run) or (run,), []).append(run)
     bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc=f"bench {spec.name}", disable=not progress, dynamic_ncols=True)
     failed: list[tuple[str, int, str]] = []
-    for run, outcome in _executor(workers, ray_address, spec.cpus_per_run, None if data_cache is None else str(data_cache))(todo):
-        bar.update(1)
+    executor = _executor(workers, ray_address, spec.cpus_per_run, None if data_cache is None else str(data_cache))
+    for job, outcome in executor([tuple(job) for job in jobs.values()]):
+        bar.update(len(job))
         if isinstance(outcome, Exception):
-            failed.append((run.cell, run.seed, f"{type(outcome).__name__}: {outcome}"))
-            bar.set_postfix_str(f"{run.cell}, seed {run.seed}: failed")
+            failed += [(run.cell, run.seed, f"{type(outcome).__name__}: {outcome}") for run in job]
+            bar.set_postfix_str(f"{job[0].cell}, seed {job[0].seed}: failed")
             continue
-        _write_atomic(out / "runs" / outcome["key"] / "run.json", outcome)
-        records[outcome["key"]] = outcome
-        bar.set_postfix_str(f"{run.cell}: {np.mean(outcome['returns']):.1f}")
+        for run, record in zip(job, outcome):
+            _write_atomic(out / "runs" / record["key"] / "run.json", record)
+            records[record["key"]] = record
+            bar.set_postfix_str(f"{run.cell}: {np.mean(record['returns']):.1f}")
     bar.close()
     ordered = [dict(records[keys[r]], reference=references[reference_of[keys[r]]]) for r in runs if keys[r] in records]
     write_tables(spec, out, ordered)

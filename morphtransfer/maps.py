@@ -429,6 +429,33 @@ def fit_members(
     return out
 
 
+def recorded_choice(maps: TransferMaps, report: FitReport, criterion: str) -> TransferMaps:
+    """The maps that ``criterion``, one of the fit's ``selection.record``, would have chosen.
+
+    A fit scores every checkpoint by each recorded criterion too and keeps the best
+    checkpoint of each (:attr:`FitReport.recorded_states`), so one fit answers for several
+    criteria: the checkpoint chosen here is the one a fit with ``selection.criterion:
+    <criterion>`` would choose whenever scoring draws nothing from the training streams (no
+    criterion changes what is trained; :meth:`morphtransfer.methods.Method.selection_draws_noise`).
+    ``maps`` and ``report`` are one member's pair from :func:`fit`, :func:`fit_seeds` or
+    :func:`fit_members`; they are not changed.
+    """
+    if report.rounds:
+        raise ValueError("the recorded criteria chose among the fit's checkpoints, before its policy-data rounds refined the maps")
+    if criterion not in report.recorded_states:
+        recorded = sorted(report.recorded_states) or "none"
+        raise ValueError(f"criterion {criterion!r} was not recorded by this fit (recorded: {recorded}); "
+                         "set selection.record to score it at every checkpoint")
+    model = copy.deepcopy(maps.model)
+    model.load_state_dict(report.recorded_states[criterion])
+    sel = maps.config.selection
+    others = [c for c in sel.scored if c != criterion]
+    config = dataclasses.replace(maps.config, selection=dataclasses.replace(sel, criterion=criterion, record=others))
+    return TransferMaps(model, config, (maps.observation_space, maps.action_space), (maps.target_observation_space, maps.target_action_space),
+                        maps.source_normalizer, maps.target_normalizer, selection=report.selection["recorded_best"][criterion],
+                        names=(maps.source_name, maps.target_name))
+
+
 def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: Any, target_env: Any, source_env: Any,
                      target: Domain, maps_of: Callable[[int, TransferModel], TransferMaps]
                      ) -> dict[str, Callable[[int, TransferModel], float]]:

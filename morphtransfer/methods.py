@@ -404,6 +404,15 @@ class Method:
         """The effect loss a ``train.effect_loss`` setting gives this method: ``"auto"`` is its own."""
         return self.effect_loss if setting == "auto" else setting
 
+    def selection_draws_noise(self, effect_loss: str) -> bool:
+        """Whether scoring a checkpoint by the reward-free criterion draws from the members' training noise streams.
+
+        Its sampled terms (:data:`NOISE`) do so under a Gaussian effect loss, so that a fit
+        that scores them trains on from another point of the stream; otherwise no criterion
+        changes what is trained, and one fit's checkpoints serve every criterion.
+        """
+        return self.effect_loss_of(effect_loss) != "l1" and any(t in NOISE for t in self.selection_terms)
+
     def check_model(self, model: TransferModel, built_for: str = "") -> None:
         """Raise a ValueError naming what ``model`` (maps built for method ``built_for``) lacks to be trained by this method."""
         uses_state = getattr(model.H, "uses_state", None)  # unknown for a hand-made H

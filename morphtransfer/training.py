@@ -54,6 +54,10 @@ class FitReport:
     inverse_dynamics: dict = field(default_factory=dict)
     action_prior: dict = field(default_factory=dict)  #: the pairing a method with a prior used, and how it was found
     rounds: list[dict] = field(default_factory=list)  #: the policy-data rounds after the fit (config.rounds), one record each
+    #: per criterion of ``selection.record``: the one-member state dict of the checkpoint it would have chosen
+    #: (its score and place are in ``selection["recorded_best"]``). Not written with the report; read it as maps
+    #: with :func:`morphtransfer.maps.recorded_choice`.
+    recorded_states: dict[str, dict[str, torch.Tensor]] = field(default_factory=dict, repr=False)
 
 
 class MemberSampler:
@@ -251,6 +255,17 @@ def _member_rows(model: TransferModel) -> list[str]:
     return [f"{name}.{p}" for name, layer in model.named_modules() if isinstance(layer, MemberLinear) for p in ("weight", "bias")]
 
 
+def selection_summary(criterion: str, best: Mapping[str, Any], seed: int) -> dict[str, Any]:
+    """What a fit reports of its selection by ``criterion``: ``best`` is ``{"score", "at"}`` of its best checkpoint."""
+    out = {"criterion": criterion, "uses_target_reward": criterion == "target-return", "best_score": best["score"],
+           "chosen": best["at"], "seed": seed}
+    if criterion == "target-return":
+        out["best_target_return"] = -best["score"]  # scores are negated returns
+    elif criterion == "realism":
+        out["best_realism"] = best["score"]
+    return out
+
+
 def fit_maps(
     model: TransferModel,
     method: Method,
@@ -354,8 +369,11 @@ def fit_maps(
     action_dims = {"source": len(model.inv_X.low), "target": len(model.inv_Y.low)}
 
     rows = _member_rows(model)
-    best_state = copy.deepcopy(model.state_dict())
-    best = [{"score": math.inf, "at": None} for _ in seeds]
+    # every scored criterion keeps its own best checkpoint: the chosen one is loaded at the end, the recorded ones
+    # are handed back (FitReport.recorded_states), so that one fit answers for every criterion it scored
+    best_states = {name: copy.deepcopy(model.state_dict()) for name in selection.scored}
+    bests = {name: [{"score": math.inf, "at": None} for _ in seeds] for name in selection.scored}
+    best_state, best = best_states[selection.criterion], bests[selection.criterion]
     last_good = copy.deepcopy(model.state_dict())
     global_step = 0
 
@@ -385,11 +403,12 @@ def fit_maps(
             if selection.record:
                 record["scores"] = scores
             reports[k].history.append(record)
-            if score < best[k]["score"]:
-                best[k] = {"score": score, "at": {"step": global_step, "where": where}}
-                state = state or model.state_dict()
-                for key in rows:  # the other entries (action boxes, prior indices) never change
-                    best_state[key][k] = state[key][k]
+            for name, value in scores.items():
+                if value < bests[name][k]["score"]:
+                    bests[name][k] = {"score": value, "at": {"step": global_step, "where": where}}
+                    state = state or model.state_dict()
+                    for key in rows:  # the other entries (action boxes, prior indices) never change
+                        best_states[name][key][k] = state[key][k]
 
     held = {"state_maps": model.state_map_parameters(), "action_maps": model.action_map_parameters()}
     average: ParameterAverage | None = None  # of the maps over the selecting phase (train.ema_decay)
@@ -462,18 +481,24 @@ def fit_maps(
             if progress:
                 print(f"{label}: {rate:.0f} grad steps/s, {throughput['transitions_per_s']:.0f} transitions/s ({len(seeds)} seed(s))")
 
+    recorded = [name for name in selection.record if name != selection.criterion]
+    if recorded:
+        final = copy.deepcopy(model.state_dict())
+        for name in recorded:  # with no checkpoint to choose from (no selecting phase), the maps as they end
+            model.load_state_dict(best_states[name] if any(b["at"] is not None for b in bests[name]) else final)
+            for k in range(len(seeds)):
+                member = model if len(seeds) == 1 else model.member(k)
+                reports[k].recorded_states[name] = copy.deepcopy(member.state_dict())
+        model.load_state_dict(final)
     # "last" keeps the model as it ends, unless it is averaged: then the last checkpoint's average
     if (selection.criterion != "last" or average is not None) and any(b["at"] is not None for b in best):
         model.load_state_dict(best_state)
     for k, report in enumerate(reports):
-        report.selection = {"criterion": selection.criterion, "uses_target_reward": selection.criterion == "target-return",
-                            "best_score": best[k]["score"], "chosen": best[k]["at"], "seed": seeds[k]}
-        if selection.criterion == "target-return":
-            report.selection["best_target_return"] = -best[k]["score"]  # scores are negated returns
-        elif selection.criterion == "realism":
-            report.selection["best_realism"] = best[k]["score"]
+        report.selection = selection_summary(selection.criterion, bests[selection.criterion][k], seeds[k])
         if selection.record:  # scored into the history only; "target-return" there read target rewards but chose nothing
             report.selection["recorded"] = list(selection.record)
+            report.selection["recorded_best"] = {name: selection_summary(name, bests[name][k], seeds[k])
+                                                 for name in selection.record if name != selection.criterion}
         if average is not None:
             report.selection["ema_decay"] = train.ema_decay
     return reports

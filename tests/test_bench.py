@@ -43,6 +43,15 @@ def test_the_smoke_bench_writes_table_json_and_csv_for_every_method(smoke):
     # the target-return runs read target rewards, the reward-free ones never
     uses = {r["run"]["criterion"]: r["selection"].get("uses_target_reward") for r in results["runs"] if r["run"]["method"] == "ecc"}
     assert uses == {"unpaired": False, "target-return": True}
+    # a method's two criteria share one fit (each run names the other), unless scoring draws training noise:
+    # ecc-prior with this pair's Gaussian effect loss
+    for method in spec.methods:
+        runs = [r for r in results["runs"] if r["run"]["method"] == method]
+        if method == "ecc-prior":
+            assert "fit_shared_with" not in runs[0] and "fit_shared_with" not in runs[1]
+        else:
+            assert [r["fit_shared_with"] for r in runs] == [[runs[1]["key"]], [runs[0]["key"]]]
+            assert runs[0]["fit_seconds"] == runs[1]["fit_seconds"]
 
 
 def test_rerunning_recomputes_nothing_and_an_interrupted_bench_resumes(smoke):
@@ -78,6 +87,22 @@ def test_runs_share_their_datasets_and_sharing_changes_no_result(smoke):
     datasets[0].write_bytes(b"not a dataset")  # a damaged cache file is collected again
     assert run_one(run, data_dir=str(cache))["returns"] == recorded["returns"]
     assert datasets[0].stat().st_size > 1000
+    # the target-return run, made by the fit it shared with the reward-free one, is the run a fit of its own makes
+    by_return = next(r for r in load_bench(SMOKE).runs() if r.method == "ecc" and r.criterion == "target-return")
+    shared, alone = json.loads((smoke / "runs" / by_return.key() / "run.json").read_text()), run_one(by_return, data_dir=str(cache))
+    assert alone["returns"] == shared["returns"] and alone["selection"] == shared["selection"] and "fit_shared_with" not in alone
+
+
+def test_runs_that_differ_in_criterion_alone_share_a_fit_unless_scoring_draws_training_noise():
+    from morphtransfer.bench import Run, run_group, shares_fit
+
+    runs = [Run("pointmass-linear", "ecc-prior", 0, c, ("train.effect_loss=l1",), ()) for c in ("unpaired", "target-return")]
+    assert shares_fit(runs[0]) == shares_fit(runs[1]) is not None
+    sampled = [Run("pointmass-linear", "ecc-prior", 0, c, ("train.effect_loss=kl",), ()) for c in ("unpaired", "target-return")]
+    assert shares_fit(sampled[0]) is None  # its held-out score draws from the noise stream that training reads
+    assert shares_fit(Run("pointmass-linear", "ecc", 0, "unpaired", ("rounds.rounds=1",), ())) is None
+    with pytest.raises(ValueError, match="cannot share one fit"):
+        run_group([runs[0], sampled[1]])
 
 
 def test_a_fit_made_by_transfer_is_adopted_as_the_bench_run_it_is(smoke, tmp_path):
@@ -227,18 +252,18 @@ def test_a_failing_run_is_reported_and_the_others_kept(tmp_path, monkeypatch):
 
     path = tmp_path / "b.yaml"
     path.write_text(two_smoke_runs())
-    real = bench.run_one
+    real = bench.run_group
 
-    def diverges_for_ecc(run, data_dir=None):
-        if run.method == "ecc":
+    def diverges_for_ecc(runs, data_dir=None):
+        if runs[0].method == "ecc":
             raise RuntimeError("non-finite loss")
-        return real(run, data_dir)
+        return real(runs, data_dir)
 
-    monkeypatch.setattr(bench, "run_one", diverges_for_ecc)
+    monkeypatch.setattr(bench, "run_group", diverges_for_ecc)
     with pytest.raises(bench.BenchRunsFailed, match="pointmass-linear / ecc / unpaired, seed 0: RuntimeError: non-finite loss"):
         run_bench(load_bench(path), out=tmp_path / "out", progress=False, data_cache=tmp_path / "data")
     assert len(list((tmp_path / "out" / "runs").glob("*/run.json"))) == 1  # random's run was saved
-    monkeypatch.setattr(bench, "run_one", real)
+    monkeypatch.setattr(bench, "run_group", real)
     assert run_bench(load_bench(path), out=tmp_path / "out", progress=False, data_cache=tmp_path / "data").computed == 1  # only the failed one
 
     saved = next((tmp_path / "out" / "runs").glob("*/run.json"))
