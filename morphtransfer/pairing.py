@@ -33,6 +33,16 @@ and the fifth leg the stock leg 3 with its ankle mirrored (the hand-written tabl
 3 and 5 copy leg 3, unmirrored, though leg 5's ankle turns the other way); over 5 seeds
 the two transfer alike (738.9 +- 73.6 derived, 722.3 +- 32.9 hand-written).
 
+Robots whose actions reach their joints through a controller (robosuite's arms) name
+the joint of each action dim themselves, and the gripper as a *command* paired with the
+other gripper (:func:`motor_model`). On jaco-kinova3 that gives the hand-written table
+exactly (joint k copies joint k, the elbow mirrored). On ur5e-panda the depth rule pairs
+the UR5e's elbow (a pitch joint, depth 3) with the Panda's arm roll (joint 3, depth 3),
+and so on down the chain, the Panda's last joint copying the UR5e's last; the
+hand-written table pairs pitch with pitch (elbow -> 4, wrist 1 -> 6) and holds the
+Panda's two roll joints still, which no rule here does: between serial arms with
+different joint counts, where a joint sits in the chain says less than its axis does.
+
 Robots without models (any Gymnasium env) get theirs by discovery
 (:func:`discover_action_prior`): every signed pairing is fitted as a member of one
 batched fit, and the one whose transfer the source's inverse model reads as the
@@ -117,17 +127,39 @@ def _line(m: Match) -> str:
 
 # ---------------------------------------------------------------------------- models
 def mujoco_model(robot: Any) -> mujoco.MjModel | None:
-    """The MuJoCo model of an env (``env.unwrapped.model``) or a model itself; ``None`` otherwise.
+    """The MuJoCo model of an env (``env.unwrapped.model``, or its :func:`motor_model`) or a model itself; ``None`` otherwise.
 
     ``None`` too where a wrapper may change the actions on their way to the model
     (:func:`action_changing_wrapper`): its actuators are then not the env's motors.
     """
+    found = motor_model(robot)
+    return None if found is None else found[0]
+
+
+def motor_model(robot: Any) -> tuple[mujoco.MjModel, list[int | None] | None, np.ndarray | None] | None:
+    """The model the pairing reads, the joint each action dim drives and the pose to read it at.
+
+    ``None`` for the joints: action k is actuator k; for the pose: the model's reference
+    pose (``qpos0``). An env whose actions reach its joints through a controller rather
+    than as the model's actuators (robosuite's arms) says so with
+    ``env.unwrapped.motor_model()``, returning the model, the joint id of each action
+    dim and the robot's start pose (``qpos``). A joint id ``None`` marks a *command*: an
+    action dim whose meaning the env defines alike on every robot rather than through one
+    joint (robosuite's gripper: -1 opens, +1 closes, whatever the fingers); commands pair
+    with the other robot's commands in order, unmirrored. Other envs are read as
+    ``env.unwrapped.model``. ``None`` where there is no model, or a wrapper may change
+    the actions on their way to it.
+    """
     if isinstance(robot, mujoco.MjModel):
-        return robot
-    model = getattr(getattr(robot, "unwrapped", robot), "model", None)
-    if not isinstance(model, mujoco.MjModel) or action_changing_wrapper(robot) is not None:
+        return robot, None, None
+    if action_changing_wrapper(robot) is not None:
         return None
-    return model
+    unwrapped = getattr(robot, "unwrapped", robot)
+    if callable(getattr(unwrapped, "motor_model", None)):
+        model, joints, qpos = unwrapped.motor_model()
+        return model, [None if j is None else int(j) for j in joints], np.asarray(qpos, dtype=float)
+    model = getattr(unwrapped, "model", None)
+    return (model, None, None) if isinstance(model, mujoco.MjModel) else None
 
 
 #: Wrappers that pass each motor's command through in order and with its sign.
@@ -155,17 +187,37 @@ def action_changing_wrapper(env: Any) -> str | None:
     return None
 
 
-def motors(model: mujoco.MjModel) -> list[Motor]:
-    """The joint motors of ``model``, in action order, in its root's frame at the reference pose."""
+def motors(model: mujoco.MjModel, action_joints: Sequence[int | None] | None = None, qpos: np.ndarray | None = None) -> list[Motor]:
+    """The joint motors of ``model``, in action order, in its root's frame at pose ``qpos`` (``None``: the reference pose).
+
+    ``action_joints``: the joint each action dim drives through a controller (:func:`motor_model`),
+    each with gear 1, commands (``None``) left out; ``None``: action k is the model's actuator k, with its gear.
+    """
     data = mujoco.MjData(model)
+    if qpos is not None:
+        if qpos.shape != (model.nq,):
+            raise ValueError(f"the pose of {model_name(model)} has {qpos.shape} values for its {model.nq} qpos")
+        data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
-    joints = []
-    for a in range(model.nu):
-        if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
-            raise ValueError(f"actuator {a} of {model_name(model)} does not drive a joint; only joint motors can be paired")
-        j = int(model.actuator_trnid[a, 0])
+    joints, gears, names, indices = [], [], [], []
+    for a in range(model.nu if action_joints is None else len(action_joints)):
+        if action_joints is not None and action_joints[a] is None:
+            continue  # a command: paired apart (derive_action_prior)
+        indices.append(a)
+        if action_joints is None:
+            if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
+                raise ValueError(f"actuator {a} of {model_name(model)} does not drive a joint; only joint motors can be paired")
+            j = int(model.actuator_trnid[a, 0])
+            gears.append(float(model.actuator_gear[a, 0]))
+            names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a))
+        else:
+            j = int(action_joints[a])  # type: ignore[arg-type]
+            if not 0 <= j < model.njnt:
+                raise ValueError(f"action {a} of {model_name(model)}: joint {j} is not one of its {model.njnt} joints")
+            gears.append(1.0)
+            names.append(None)
         if model.jnt_type[j] not in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
-            raise ValueError(f"actuator {a} of {model_name(model)} drives a ball or free joint; only hinge/slide motors can be paired")
+            raise ValueError(f"action {a} of {model_name(model)} drives a ball or free joint; only hinge/slide motors can be paired")
         joints.append(j)
     if not joints:
         raise ValueError(f"{model_name(model)} has no actuators")
@@ -176,14 +228,14 @@ def motors(model: mujoco.MjModel) -> list[Motor]:
     rotation = data.xmat[root].reshape(3, 3)
     anchors = [rotation.T @ (data.xanchor[j] - data.xpos[root]) for j in joints]
     out = []
-    for a, (j, chain, anchor) in enumerate(zip(joints, chains, anchors)):
+    for i, (a, j, chain, anchor) in enumerate(zip(indices, joints, chains, anchors)):
         below_root = chain[: chain.index(root)]  # the joint's body up to the root's child
         depth = sum(1 for b in below_root if b in actuated_bodies)
-        gear = float(model.actuator_gear[a, 0])
+        gear = gears[i]
         axis = rotation.T @ data.xaxis[j] * (1.0 if gear >= 0 else -1.0)
         limited = bool(model.jnt_limited[j]) if model.jnt_limited is not None else True
         low, high = (float(x) for x in model.jnt_range[j]) if limited else (-math.pi, math.pi)
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"actuator{a}"
+        name = names[i] or mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"actuator{a}"
         limb = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, below_root[-1]) or f"body{below_root[-1]}"
         out.append(Motor(a, name, limb, depth, anchor, axis / (np.linalg.norm(axis) or 1.0), (low, high), abs(gear)))
     return out
@@ -306,6 +358,16 @@ def _one_way(mine: list[Motor], theirs: list[Motor]) -> list[Match]:
     return _matches(mine, theirs, partner, one_to_one, paired)
 
 
+def _commands(model: mujoco.MjModel, action_joints: Sequence[int | None] | None, qpos: Any = None) -> list[Motor]:
+    """The action dims that are commands (:func:`motor_model`), as motors of no joint."""
+    return [Motor(a, f"command {a}", "commands", 0, np.zeros(3), np.zeros(3), (-1.0, 1.0), 1.0)
+            for a, j in enumerate(action_joints or []) if j is None]
+
+
+def _paired_commands(mine: list[Motor], theirs: list[Motor]) -> list[Match]:
+    return [Match(a, b, 1, 0.0, "a command the env defines alike on both robots: paired in order, unmirrored") for a, b in zip(mine, theirs)]
+
+
 def derive_action_prior(source: Any, target: Any) -> DerivedPairing:
     """The action prior of two MuJoCo robots (envs or ``MjModel`` s), and why each motor got its match.
 
@@ -313,15 +375,20 @@ def derive_action_prior(source: Any, target: Any) -> DerivedPairing:
     """
     models = []
     for role, robot in (("source", source), ("target", target)):
-        model = mujoco_model(robot)
-        if model is None:
+        found = motor_model(robot)
+        if found is None:
             wrapper = action_changing_wrapper(robot)
             what = (f"is wrapped by {wrapper}, which may change its actions before its MuJoCo model sees them" if wrapper
-                    else "is not a MuJoCo model (no env.unwrapped.model)")
+                    else "is not a MuJoCo model (no env.unwrapped.model or motor_model())")
             raise TypeError(f"the {role} robot {what}: its action pairing cannot be derived; give action_prior in the config")
-        models.append(model)
-    src, tgt = motors(models[0]), motors(models[1])
-    to_target, to_source = _one_way(tgt, src), _one_way(src, tgt)
+        models.append(found)
+    src, tgt = motors(*models[0]), motors(*models[1])
+    src_commands, tgt_commands = (_commands(*found) for found in models)
+    if len(src_commands) != len(tgt_commands):
+        raise ValueError(f"the source robot has {len(src_commands)} commands (actions of no one joint, motor_model) and the target "
+                         f"{len(tgt_commands)}: they pair one to one")
+    to_target = sorted(_one_way(tgt, src) + _paired_commands(tgt_commands, src_commands), key=lambda m: m.motor.index)
+    to_source = sorted(_one_way(src, tgt) + _paired_commands(src_commands, tgt_commands), key=lambda m: m.motor.index)
     prior = ActionPriorConfig(source_to_target=[m.copies.index for m in to_target], target_to_source=[m.copies.index for m in to_source],
                               source_to_target_signs=[m.sign for m in to_target], target_to_source_signs=[m.sign for m in to_source])
     return DerivedPairing(prior, to_target, to_source)
@@ -447,4 +514,4 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
 
 
 __all__ = ["DerivedPairing", "DiscoveredPairing", "Match", "Motor", "candidate_pairings", "closed_loop_effect_error",
-           "derive_action_prior", "discover_action_prior", "motor_cost", "motors", "mujoco_model"]
+           "derive_action_prior", "discover_action_prior", "motor_cost", "motor_model", "motors", "mujoco_model"]

@@ -273,6 +273,27 @@ class ReachEnv(gym.Env):
                                                   self.action_space.high[: len(self._arm_dofs)])
         return action
 
+    def motor_model(self) -> tuple[Any, list[int | None], np.ndarray]:
+        """The arm's MuJoCo model as the action pairing reads it (:func:`morphtransfer.pairing.motor_model`).
+
+        The actions reach the joints through robosuite's controller, not as the model's
+        actuators: action k (k < arm joints) moves arm joint k; the last one is the
+        gripper's command (``None``), which robosuite defines alike on every gripper (-1
+        opens, +1 closes) whatever its fingers' joints. The pose is the arm's start pose
+        (robosuite's ``init_qpos``, without the reset noise), where the joint axes are
+        those the policy starts from.
+        """
+        robot = self.sim_env.robots[0]
+        model = self.sim_env.sim.model._model
+        arm = [model.joint(name).id for name in robot.robot_joints]
+        qpos = model.qpos0.copy()
+        for j, q in zip(arm, robot.init_qpos):
+            qpos[model.jnt_qposadr[j]] = q
+        joints: list[int | None] = [*arm, None]
+        if len(joints) != self.action_space.shape[0]:
+            raise ValueError(f"{self.robot}: {len(joints)} joints for an action of {self.action_space.shape[0]} dims")
+        return model, joints, qpos
+
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         # robosuite draws the arm's initial noise and the cube's placement from env.rng
