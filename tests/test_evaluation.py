@@ -158,32 +158,24 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
     assert chosen["scores"]["closed-loop"] == pytest.approx(again, rel=1e-5)
     assert len({h["scores"]["realism"] for h in checkpoints}) > 1  # scored afresh each time
 
-
-def test_one_fit_answers_for_every_criterion_it_records():
-    """recorded_choice: the checkpoint a recorded criterion would have chosen is the one a fit choosing by it chooses."""
+    # one fit answers for every criterion it records: the checkpoint a recorded criterion would have chosen
+    # (recorded_choice) is the one a fit choosing by it chooses, to the bit
     import torch
 
-    from morphtransfer.maps import fit, recorded_choice
+    from morphtransfer.maps import recorded_choice
 
-    policy = PointMassController()
-    config = tiny_config("selection.record=[target-return,closed-loop]", "selection.target_return_episodes=1", "selection.realism_episodes=1")
-    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=policy, progress=False)
     by_return, alone = fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.criterion=target-return", "selection.target_return_episodes=1"),
                            policy=policy, progress=False)
     recorded = recorded_choice(maps, report, "target-return")
-    assert recorded.selection["chosen"] == alone.selection["chosen"] and recorded.selection["uses_target_reward"] is True
-    assert recorded.selection["best_target_return"] == alone.selection["best_target_return"]
+    assert recorded.selection["chosen"] == alone.selection["chosen"] != maps.selection["chosen"]  # here the criteria choose apart
+    assert recorded.selection["best_target_return"] == alone.selection["best_target_return"] and recorded.selection["uses_target_reward"]
     own = by_return.model.state_dict()
-    assert all(torch.equal(v, own[k]) for k, v in recorded.model.state_dict().items())  # the same parameters, to the bit
+    assert all(torch.equal(v, own[k]) for k, v in recorded.model.state_dict().items())
     assert recorded.config.selection.criterion == "target-return" and maps.config.selection.criterion == "unpaired"
-    assert recorded.selection["chosen"] != maps.selection["chosen"]  # here the two criteria choose apart
-    # each recorded criterion's choice is its best-scored checkpoint, and the fit's own maps are left as they were
-    checkpoints = [h for h in report.history if "selection_score" in h]
-    best = min(checkpoints, key=lambda h: h["scores"]["closed-loop"])
+    best = min(checkpoints, key=lambda h: h["scores"]["closed-loop"])  # each recorded criterion: its best-scored checkpoint
     assert recorded_choice(maps, report, "closed-loop").selection["chosen"]["step"] == best["step"]
-    assert len({h["step"] for h in checkpoints}) > 1 and maps.selection["chosen"] == report.selection["chosen"]
-    with pytest.raises(ValueError, match="'realism' was not recorded by this fit"):
-        recorded_choice(maps, report, "realism")
+    with pytest.raises(ValueError, match="'unpaired' was not recorded by this fit"):
+        recorded_choice(maps, report, "unpaired")  # the criterion that chose: the fit's own maps
 
 
 def test_holding_still_is_a_reference_row_of_centre_actions():
