@@ -551,10 +551,26 @@ class BenchResult:
     computed: int
 
 
+def strict_json(value: Any) -> Any:
+    """``value`` with every NaN and infinity replaced by ``None``: JSON as every reader takes it (JSON has neither; Python
+    writes them as bare ``NaN`` and ``Infinity``, which browsers, ``jq`` and most libraries refuse)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json(v) for v in value]
+    return value
+
+
+def _dumps(data: Any) -> str:
+    return json.dumps(strict_json(data), indent=2, allow_nan=False)
+
+
 def _write_atomic(path: Path, data: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, indent=2))
+    tmp.write_text(_dumps(data))
     tmp.replace(path)  # a run interrupted while writing leaves no half file behind
 
 
@@ -721,9 +737,8 @@ def write_tables(spec: BenchSpec, out: Path, records: list[dict[str, Any]]) -> N
                       "oracle": oracle, "random": random, "holding_still": still, "paper": paper,
                       "ours_over_paper": summary["mean"] / paper if paper else None,
                       "fit_seconds": sum(r["fit_seconds"] for r in rs), "adopted": sum(1 for r in rs if r.get("adopted_from"))})
-    (out / "results.json").write_text(json.dumps({"bench": dataclasses.asdict(spec), "cells": cells,
-                                                  "runs": [{k: v for k, v in r.items() if k != "reference"} for r in records]},
-                                                 indent=2))
+    (out / "results.json").write_text(_dumps({"bench": dataclasses.asdict(spec), "cells": cells,
+                                              "runs": [{k: v for k, v in r.items() if k != "reference"} for r in records]}))
     with open(out / "results.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["pair", "variant", "method", "criterion", "seed", "return_mean", "return_std", "episodes", "alignment_l2_mean",

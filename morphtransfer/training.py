@@ -257,8 +257,11 @@ def _member_rows(model: TransferModel) -> list[str]:
 
 def selection_summary(criterion: str, best: Mapping[str, Any], seed: int) -> dict[str, Any]:
     """What a fit reports of its selection by ``criterion``: ``best`` is ``{"score", "at"}`` of its best checkpoint."""
-    out = {"criterion": criterion, "uses_target_reward": criterion == "target-return", "best_score": best["score"],
+    scored = best["at"] is not None  # a fit with no selecting phase (the untrained maps) scores no checkpoint
+    out = {"criterion": criterion, "uses_target_reward": criterion == "target-return" and scored, "best_score": best["score"] if scored else None,
            "chosen": best["at"], "seed": seed}
+    if not scored:
+        return out
     if criterion == "target-return":
         out["best_target_return"] = -best["score"]  # scores are negated returns
     elif criterion == "realism":

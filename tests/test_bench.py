@@ -30,7 +30,15 @@ def smoke(tmp_path_factory):
 
 def test_the_smoke_bench_writes_table_json_and_csv_for_every_method(smoke):
     spec = load_bench(SMOKE)
-    results = json.loads((smoke / "results.json").read_text())
+
+    def refuse(constant):  # JSON has no NaN or Infinity: strict readers (browsers, jq) refuse them
+        raise AssertionError(f"results.json holds {constant}")
+
+    results = json.loads((smoke / "results.json").read_text(), parse_constant=refuse)
+    assert all(json.loads(p.read_text(), parse_constant=refuse) for p in (smoke / "runs").glob("*/run.json"))
+    assert next(c for c in results["cells"] if c["method"] == "ecc")["iqm_ci95"] == [None, None]  # one seed: no interval
+    untrained = next(r for r in results["runs"] if r["run"]["method"] == "random" and r["run"]["criterion"] == "target-return")
+    assert untrained["selection"]["best_score"] is None and untrained["selection"]["uses_target_reward"] is False  # nothing scored
     assert {c["method"] for c in results["cells"]} == set(spec.methods) == {"ecc", "ecc-nosym", "ecc-prior", "cyclegan", "dcc", "random"}
     assert {c["criterion"] for c in results["cells"]} == {"unpaired", "target-return"}
     assert len(results["runs"]) == len(spec.runs()) == 12
