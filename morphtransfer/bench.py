@@ -62,6 +62,7 @@ if TYPE_CHECKING:
     from morphtransfer.domains import Domain
 
 from morphtransfer.config import SELECTION_CRITERIA, DataConfig, EvalConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict
+from morphtransfer.data import strict_json
 
 #: The paper's Table I (5 seeds x 10 episodes, mean +- std, target-return selection), for the ratio column.
 #: ``ecc-prior`` is compared with the paper's ECC too: the paper's numbers come from its public code, which
@@ -549,18 +550,6 @@ class BenchResult:
     out: Path
     runs: list[dict[str, Any]]
     computed: int
-
-
-def strict_json(value: Any) -> Any:
-    """``value`` with every NaN and infinity replaced by ``None``: JSON as every reader takes it (JSON has neither; Python
-    writes them as bare ``NaN`` and ``Infinity``, which browsers, ``jq`` and most libraries refuse)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: strict_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [strict_json(v) for v in value]
-    return value
 
 
 def _dumps(data: Any) -> str:

@@ -27,6 +27,7 @@ import gymnasium as gym
 
 import morphtransfer_envs
 from morphtransfer.config import ROLLOUT_CRITERIA, TransferConfig, dataset_seeds, load_source_config, load_transfer_config, to_dict
+from morphtransfer.data import strict_json
 from morphtransfer.methods import METHODS
 
 DOMAIN_HELP = ("{role} robot instead of the pair's: a registered env ID, 'package.module:factory', a .npz "
@@ -57,7 +58,7 @@ def _config(args: argparse.Namespace, pair: morphtransfer_envs.Pair) -> Transfer
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=2))
+    path.write_text(json.dumps(strict_json(data), indent=2, allow_nan=False))  # NaN, inf: null, as JSON has neither
     print(f"wrote {path}")
 
 

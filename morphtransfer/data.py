@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import warnings
 from collections.abc import Callable
@@ -427,3 +428,15 @@ def collect(
         terminated=np.concatenate([e["terminated"] for e in flat]).astype(bool),
         meta=meta,  # its std_floor is what __post_init__ fits the normaliser with
     )
+
+
+def strict_json(value: Any) -> Any:
+    """``value`` with every NaN and infinity replaced by ``None``: JSON as every reader takes it (JSON has neither; Python
+    writes them as bare ``NaN`` and ``Infinity``, which browsers, ``jq`` and most libraries refuse)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json(v) for v in value]
+    return value
