@@ -386,7 +386,7 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
     from morphtransfer.maps import fit, recorded_choice
 
     first = runs[0]
-    if len(runs) > 1 and any(shares_fit(r) != shares_fit(first) or shares_fit(r) is None for r in runs):
+    if len(runs) > 1 and (None in (shared := {shares_fit(r) for r in runs}) or len(shared) > 1):
         raise ValueError(f"runs {[r.cell for r in runs]} cannot share one fit")
     torch.set_num_threads(first.threads)
     pair, config = morphtransfer_envs.get_pair(first.pair), first.config()
@@ -408,15 +408,16 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
             chosen[r.criterion] = (recorded_choice(maps, report, r.criterion), report.selection["recorded_best"][r.criterion])
         action_prior = report.action_prior
     fit_seconds = time.time() - start
+    keys = [r.key() for r in runs]
     records = []
-    for r in runs:
+    for r, key in zip(runs, keys):
         maps, selection = chosen[r.criterion]
         selection = {k: v for k, v in selection.items() if k not in ("recorded", "recorded_best")}  # what a fit of its own reports
-        record = {"run": dataclasses.asdict(r), "key": r.key(), **_evaluation(r.pair, r.config().eval, maps, policy), "selection": selection,
+        record = {"run": dataclasses.asdict(r), "key": key, **_evaluation(r.pair, r.config().eval, maps, policy), "selection": selection,
                   "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1), "seconds": round(time.time() - start, 1),
                   "machine": machine()}
         if len(runs) > 1:
-            record["fit_shared_with"] = [o.key() for o in runs if o != r]
+            record["fit_shared_with"] = [k for k in keys if k != key]
         records.append(record)
     return records
 

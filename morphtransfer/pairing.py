@@ -358,8 +358,8 @@ def _one_way(mine: list[Motor], theirs: list[Motor]) -> list[Match]:
     return _matches(mine, theirs, partner, one_to_one, paired)
 
 
-def _commands(model: mujoco.MjModel, action_joints: Sequence[int | None] | None, qpos: Any = None) -> list[Motor]:
-    """The action dims that are commands (:func:`motor_model`), as motors of no joint."""
+def _commands(action_joints: Sequence[int | None] | None) -> list[Motor]:
+    """The action dims that are commands (``None`` in :func:`motor_model`'s joints), as motors of no joint."""
     return [Motor(a, f"command {a}", "commands", 0, np.zeros(3), np.zeros(3), (-1.0, 1.0), 1.0)
             for a, j in enumerate(action_joints or []) if j is None]
 
@@ -383,7 +383,7 @@ def derive_action_prior(source: Any, target: Any) -> DerivedPairing:
             raise TypeError(f"the {role} robot {what}: its action pairing cannot be derived; give action_prior in the config")
         models.append(found)
     src, tgt = motors(*models[0]), motors(*models[1])
-    src_commands, tgt_commands = (_commands(*found) for found in models)
+    src_commands, tgt_commands = (_commands(joints) for _, joints, _ in models)
     if len(src_commands) != len(tgt_commands):
         raise ValueError(f"the source robot has {len(src_commands)} commands (actions of no one joint, motor_model) and the target "
                          f"{len(tgt_commands)}: they pair one to one")

@@ -500,8 +500,7 @@ def fit_maps(
         report.selection = selection_summary(selection.criterion, bests[selection.criterion][k], seeds[k])
         if selection.record:  # scored into the history only; "target-return" there read target rewards but chose nothing
             report.selection["recorded"] = list(selection.record)
-            report.selection["recorded_best"] = {name: selection_summary(name, bests[name][k], seeds[k])
-                                                 for name in selection.record if name != selection.criterion}
+            report.selection["recorded_best"] = {name: selection_summary(name, bests[name][k], seeds[k]) for name in recorded}
         if average is not None:
             report.selection["ema_decay"] = train.ema_decay
     return reports
