@@ -17,9 +17,16 @@ reads it off the two models instead of asking for a hand-made table:
    flipped within the action box.
 3. **Limbs, then motors.** Limbs are matched one to one where both robots have one
    (an exact assignment of least total cost, a limb's cost being that of pairing its
-   motors by depth), and the motors of matched limbs one to one in the same way.
-   A motor left without a partner (a robot with more limbs, or a longer limb) copies
-   the cheapest motor of the other robot (within its matched limb if it has one).
+   motors by depth). The motors of two matched limbs are *aligned in chain order*
+   (root to tip; :func:`align`), as two sequences are: a pair costs how far apart the
+   axes are (``1 - |cos|``, with the anchors' distance as a tie-break), leaving a motor
+   out costs :data:`GAP_COST`, so two joints pair when their axes are within about 60
+   degrees and the order of the chain is kept. A motor left out *between* two paired
+   motors of its chain is a joint the other robot's chain lacks (a redundant roll joint
+   of a 7-joint arm against a 6-joint one): it is **held still** (sign 0, the centre of
+   its box). A motor left out at a chain's end, or in a limb with no partner of its own
+   (a robot with more limbs), extends the other robot's motion instead: it copies the
+   cheapest motor of the other robot (within its matched limb if it has one).
    Exact ties go to the nearer actuator index, then the lower.
 
 The result is an :class:`~morphtransfer.config.ActionPriorConfig` and, per motor, the
@@ -36,12 +43,13 @@ the two transfer alike (738.9 +- 73.6 derived, 722.3 +- 32.9 hand-written).
 Robots whose actions reach their joints through a controller (robosuite's arms) name
 the joint of each action dim themselves, and the gripper as a *command* paired with the
 other gripper (:func:`motor_model`). On jaco-kinova3 that gives the hand-written table
-exactly (joint k copies joint k, the elbow mirrored). On ur5e-panda the depth rule pairs
-the UR5e's elbow (a pitch joint, depth 3) with the Panda's arm roll (joint 3, depth 3),
-and so on down the chain, the Panda's last joint copying the UR5e's last; the
-hand-written table pairs pitch with pitch (elbow -> 4, wrist 1 -> 6) and holds the
-Panda's two roll joints still, which no rule here does: between serial arms with
-different joint counts, where a joint sits in the chain says less than its axis does.
+exactly (joint k copies joint k, the elbow mirrored). So does ur5e-panda: the chain
+alignment pairs the UR5e's three parallel pitch joints with the Panda's shoulder, elbow
+and wrist pitch (the elbow and wrist mirrored), its tool roll with the flange roll, and
+holds still the joints between them that the other arm lacks (the Panda's arm and
+forearm rolls, the UR5e's wrist 2). Pairing those by depth instead (elbow -> arm roll,
+and so on down the chain) would make every Panda joint from the third on copy a joint
+with a crossed axis.
 
 Robots without models (any Gymnasium env) get theirs by discovery
 (:func:`discover_action_prior`): every signed pairing is fitted as a member of one
@@ -65,6 +73,8 @@ import numpy as np
 from morphtransfer.config import ActionPriorConfig, RoundsConfig
 
 DEPTH_WEIGHT = 10.0  #: a hip never pairs with an ankle while any hip is free
+GAP_COST = 0.5  #: leaving a motor out of a chain's alignment: a pair is kept when 1 - |cos(axes)| is below twice this
+POSITION_TIE = 1e-3  #: weight of the anchors' distance (m) in the chain alignment: breaks ties of parallel axes
 _MAX_EXACT = 12  # exact assignment up to this many items (bitmask DP); greedy above
 
 
@@ -91,8 +101,8 @@ class Match:
 
     motor: Motor
     copies: Motor
-    sign: int
-    cost: float
+    sign: int  #: -1 mirrored, 0 held still (``copies`` is then a placeholder, as in a hand-written table)
+    cost: float  #: :func:`chain_cost` for motors paired in chain order, :func:`motor_cost` for a copy of the nearest
     why: str
 
 
@@ -121,7 +131,7 @@ class DerivedPairing:
 
 
 def _line(m: Match) -> str:
-    sign = "" if m.sign > 0 else "mirrored, "
+    sign = {1: "", -1: "mirrored, ", 0: "held still, "}[m.sign]
     return f"  {m.motor.index}: {m.motor.name} <- {m.copies.index}: {m.copies.name} ({sign}cost {m.cost:.2f}; {m.why})"
 
 
@@ -303,6 +313,42 @@ def assign(cost: np.ndarray) -> list[tuple[int, int]]:
     return list(enumerate(chosen))
 
 
+def align(cost: np.ndarray, gap: float) -> list[tuple[int, int]]:
+    """Pairs (row, column) of the order-keeping alignment of least cost: rows and columns in sequence, each left out at ``gap``.
+
+    The alignment of two sequences (as of two strings under an edit distance): pairs
+    never cross, and a row or column may stay unpaired. Exact ties pair from the start,
+    leaving the ends unpaired.
+    """
+    rows, cols = cost.shape
+    rest = np.zeros((rows + 1, cols + 1))  # rest[r, c]: least cost of aligning rows r.. with columns c..
+    rest[:, cols] = gap * np.arange(rows, -1, -1)
+    rest[rows, :] = gap * np.arange(cols, -1, -1)
+    for r in range(rows - 1, -1, -1):
+        for c in range(cols - 1, -1, -1):
+            rest[r, c] = min(rest[r + 1, c + 1] + cost[r, c], rest[r + 1, c] + gap, rest[r, c + 1] + gap)
+    pairs, r, c = [], 0, 0
+    while r < rows and c < cols:
+        if rest[r, c] == rest[r + 1, c + 1] + cost[r, c]:
+            pairs.append((r, c))
+            r, c = r + 1, c + 1
+        elif rest[r, c] == rest[r + 1, c] + gap:
+            r += 1
+        else:
+            c += 1
+    return pairs
+
+
+def chain_cost(a: Motor, b: Motor) -> float:
+    """Cost of pairing two motors in a chain alignment: how far apart their axes are, either way round."""
+    return 1.0 - abs(float(a.axis @ b.axis)) + POSITION_TIE * float(np.linalg.norm(a.position - b.position)) + _tie(a.index, b.index)
+
+
+def _chain(ms: Sequence[Motor]) -> list[Motor]:
+    """A limb's motors from its root to its tip."""
+    return sorted(ms, key=lambda m: (m.depth, m.index))
+
+
 def _pair_motors(mine: Sequence[Motor], theirs: Sequence[Motor]) -> float:
     """A limb's cost: its motors paired one to one by least cost, unpaired ones by their cheapest."""
     cost = np.array([[motor_cost(a, b)[0] for b in theirs] for a in mine])
@@ -320,19 +366,30 @@ def _limbs(ms: Sequence[Motor]) -> dict[str, list[Motor]]:
     return out
 
 
+def _between_pairs(a: Motor, chain: Sequence[Motor], paired: dict[int, int]) -> bool:
+    """Whether ``a`` sits between two paired motors of its chain."""
+    at = chain.index(a)
+    return any(m.index in paired for m in chain[:at]) and any(m.index in paired for m in chain[at + 1:])
+
+
 def _matches(mine: Sequence[Motor], theirs: Sequence[Motor], partner: dict[str, str], one_to_one: set[str],
             paired: dict[int, int]) -> list[Match]:
-    """For each of ``mine``: the motor of ``theirs`` it copies, within its limb's partner."""
-    their_limbs = _limbs(theirs)
+    """For each of ``mine``: the motor of ``theirs`` it copies (or is held still), within its limb's partner."""
+    my_limbs, their_limbs = _limbs(mine), _limbs(theirs)
     out = []
     for a in mine:
         limb = (f"limb {a.limb} matched to limb {partner[a.limb]}" if a.limb in one_to_one
                 else f"limb {a.limb} has no partner of its own, copies the nearest limb {partner[a.limb]}")
         if a.index in paired:
-            b, how = theirs[paired[a.index]], "paired one to one"
+            b = theirs[paired[a.index]]
+            out.append(Match(a, b, motor_cost(a, b)[1], chain_cost(a, b), f"{limb}; paired in chain order (cost: 1 - |cos(axes)|)"))
+            continue
+        elif a.limb in one_to_one and _between_pairs(a, _chain(my_limbs[a.limb]), paired):
+            out.append(Match(a, theirs[0], 0, 0.0, f"{limb}; between two paired joints, no counterpart in the other chain: held still"))
+            continue
         else:
             b = min(their_limbs[partner[a.limb]], key=lambda m: motor_cost(a, m)[0] + _tie(a.index, m.index))
-            how = "more motors than its partner limb: copies the nearest"
+            how = "beyond the paired joints of its chain: copies the nearest"
         cost, sign = motor_cost(a, b)
         out.append(Match(a, b, sign, cost, f"{limb}; {how}"))
     return out
@@ -351,9 +408,9 @@ def _one_way(mine: list[Motor], theirs: list[Motor]) -> list[Match]:
             partner[p] = their_names[int(np.argmin(limb_cost[r]))]
     paired: dict[int, int] = {}
     for p, q in partner.items():
-        a_ms, b_ms = my_limbs[p], their_limbs[q]
-        cost = np.array([[motor_cost(a, b)[0] + _tie(a.index, b.index) for b in b_ms] for a in a_ms])
-        for r, c in assign(cost):
+        a_ms, b_ms = _chain(my_limbs[p]), _chain(their_limbs[q])
+        cost = np.array([[chain_cost(a, b) for b in b_ms] for a in a_ms])
+        for r, c in align(cost, GAP_COST):
             paired[a_ms[r].index] = theirs.index(b_ms[c])
     return _matches(mine, theirs, partner, one_to_one, paired)
 

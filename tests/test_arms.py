@@ -183,20 +183,19 @@ def test_rgb_array_renders_headless():
     assert out.stdout.strip() == "(48, 64, 3) uint8 1"
 
 
-def test_the_arm_pairings_derived_from_the_models_against_the_hand_written_tables(envs):
-    """Jaco -> Kinova3: the hand-written table exactly. UR5e -> Panda: joints paired by depth, where the hand-written
-    table pairs pitch with pitch and holds the Panda's two roll joints still (the derivation's rule has no 'still')."""
+def test_the_arm_pairings_derived_from_the_models_are_the_hand_written_tables(envs):
+    """Jaco -> Kinova3: joint k copies joint k, the elbow mirrored. UR5e -> Panda: pitch with pitch, the tool roll with the
+    flange roll, and the joints between them that the other arm lacks held still (the chain alignment)."""
     from morphtransfer.config import load_transfer_config
     from morphtransfer.pairing import derive_action_prior, motor_model
 
     model, joints, qpos = motor_model(envs["Jaco"])
     assert joints[-1] is None and len(joints) == 8 and qpos.shape == (model.nq,)  # the gripper is a command, not a joint
-    d, hand = derive_action_prior(envs["Jaco"], envs["Kinova3"]), load_transfer_config("jaco-kinova3").action_prior
-    assert d.prior.source_to_target == hand.source_to_target and d.prior.target_to_source == hand.target_to_source
-    assert d.prior.source_to_target_signs == hand.source_to_target_signs == [1, 1, 1, -1, 1, 1, 1, 1]  # the elbow mirrored
-    assert d.prior.target_to_source_signs == hand.target_to_source_signs
-    assert "command" in d.target_matches[7].why and d.target_matches[7].copies.index == 7
-    d, hand = derive_action_prior(envs["UR5e"], envs["Panda"]), load_transfer_config("ur5e-panda").action_prior
-    assert d.prior.source_to_target == [0, 1, 2, 3, 4, 5, 5, 6] and hand.source_to_target == [0, 1, 0, 2, 0, 3, 5, 6]
-    assert d.prior.target_to_source == [0, 1, 2, 3, 4, 5, 7] and hand.target_to_source == [0, 1, 3, 5, 0, 6, 7]
-    assert d.prior.source_to_target[:2] == hand.source_to_target[:2] and d.prior.source_to_target[-1] == 6  # pan, lift, gripper agree
+    for source, target, pair in (("Jaco", "Kinova3", "jaco-kinova3"), ("UR5e", "Panda", "ur5e-panda")):
+        d, hand = derive_action_prior(envs[source], envs[target]), load_transfer_config(pair).action_prior
+        assert d.prior == hand, pair
+        assert "command" in d.target_matches[-1].why and d.target_matches[-1].copies is d.source_matches[-1].motor  # gripper to gripper
+    assert d.prior.source_to_target_signs == [1, 1, 0, -1, 0, -1, 1, 1]  # Panda's arm and forearm rolls held still
+    assert [m.motor.name for m in d.target_matches if m.sign == 0] == ["robot0_joint3", "robot0_joint5"]
+    assert [m.motor.name for m in d.source_matches if m.sign == 0] == ["robot0_wrist_2_joint"]
+    assert all("held still" in m.why for m in d.target_matches + d.source_matches if m.sign == 0)

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import gymnasium as gym
+import mujoco
+import numpy as np
 import pytest
 import torch
 
 from morphtransfer import fit, load_transfer_config
 from morphtransfer.config import ActionPriorConfig
-from morphtransfer.pairing import action_changing_wrapper, derive_action_prior, motors, mujoco_model
+from morphtransfer.pairing import action_changing_wrapper, align, derive_action_prior, motors, mujoco_model
 from morphtransfer_envs.morphologies._spec import load_stock, move_actuators_to_end
 from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
 from tests.test_action_prior import build
@@ -45,6 +47,39 @@ def test_the_five_leg_ant_pairs_legs_by_where_they_sit_and_mirrors_a_mirrored_an
     assert d.prior.source_to_target[6:] == [4, 5, 6, 7] and d.prior.target_to_source[6:] == [8, 9]
     # leg 5 is built from leg 4, whose ankle turns the other way from leg 3's: copied mirrored
     assert d.prior.source_to_target_signs == [1] * 9 + [-1] and d.prior.target_to_source_signs == [1] * 7 + [-1]
+
+
+def test_the_chain_alignment_keeps_the_order_and_leaves_out_what_has_no_counterpart():
+    # rows z, y against columns z, x, y: the y pairs with the y past the x, which is left out
+    assert align(np.array([[0, 1, 1], [1, 1, 0.0]]), 0.5) == [(0, 0), (1, 2)]
+    # crossed pairs are never made: one is kept, the other left out
+    assert align(np.array([[1, 0], [0, 1.0]]), 0.5) == [(1, 0)]
+    # a pair is kept while it costs less than leaving both out (2 x 0.5)
+    assert align(np.array([[0.9]]), 0.5) == [(0, 0)] and align(np.array([[1.1]]), 0.5) == []
+    # exact ties pair from the root: a longer chain's extra joints are its last
+    assert align(np.zeros((3, 2)), 0.5) == [(0, 0), (1, 1)]
+
+
+def arm(axes: list[str]) -> mujoco.MjModel:
+    """A serial arm: one hinge a link, each about the axis given, a motor on each."""
+    xml, close = "", ""
+    for k, axis in enumerate(axes):
+        xml += f'<body name="l{k}" pos="0 0 0.1"><joint name="j{k}" axis="{axis}" range="-1 1"/><geom type="capsule" size="0.02" fromto="0 0 0 0 0 0.1"/>'
+        close += "</body>"
+    motors_xml = "".join(f'<motor joint="j{k}"/>' for k in range(len(axes)))
+    return mujoco.MjModel.from_xml_string(f"<mujoco><worldbody>{xml}{close}</worldbody><actuator>{motors_xml}</actuator></mujoco>")
+
+
+def test_a_joint_between_paired_joints_is_held_still_and_one_past_them_copies_its_neighbour():
+    # a roll joint between two pitch joints that the other arm lacks: held still (sign 0), both ways round
+    d = derive_action_prior(arm(["0 0 1", "0 1 0", "0 1 0"]), arm(["0 0 1", "0 1 0", "0 0 1", "0 -1 0"]))
+    assert d.prior.source_to_target == [0, 1, 0, 2] and d.prior.source_to_target_signs == [1, 1, 0, -1]
+    assert d.prior.target_to_source == [0, 1, 3] and d.prior.target_to_source_signs == [1, 1, -1]
+    assert "held still" in d.target_matches[2].why
+    # an extra joint at the tip extends the chain: it copies the nearest joint
+    d = derive_action_prior(arm(["0 0 1", "0 1 0"]), arm(["0 0 1", "0 1 0", "0 1 0"]))
+    assert d.prior.source_to_target == [0, 1, 1] and d.prior.source_to_target_signs == [1, 1, 1]
+    assert "beyond the paired joints" in d.target_matches[2].why
 
 
 def test_a_users_robot_with_reordered_and_reversed_motors_is_read_exactly():

@@ -16,6 +16,7 @@ data:
 # Panda's elbow and wrist pitch turn about -y where the UR5e's turn about +y: mirrored.
 # Panda's joints 3 and 5 and the UR5e's wrist 2 have no counterpart: sign 0 holds them
 # at the box's centre, a zero joint velocity.
+# `morphtransfer pairing ur5e-panda` derives this same table from the models (chain alignment).
 action_prior:
   source_to_target: [0, 1, 0, 2, 0, 3, 5, 6]
   source_to_target_signs: [1, 1, 0, -1, 0, -1, 1, 1]
