@@ -5,14 +5,18 @@
 Motors 1 and 2 copy their own (every table agrees); the new motor 3 copies source motor
 1 or 2, with either sign: 4 candidates, fitted side by side with the public-code preset
 and one seed, scored by the closed-loop effect error (``morphtransfer.pairing``). Each
-candidate's held-out selection score and, as an oracle read only here, its target return
-(10 episodes) are recorded too.
+candidate's held-out selection score, its state-realism score (3 episodes of each policy,
+seeds 30000-30002, the coordinates left out, as ``benchmarks/selection_study.py``; no
+reward read) and, as an oracle read only here, its target return (10 episodes) are
+recorded too.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import platform
 import time
 from pathlib import Path
 
@@ -22,7 +26,7 @@ import torch
 import morphtransfer_envs  # noqa: F401
 from morphtransfer import CrossDomainTransferWrapper, load_transfer_config
 from morphtransfer.config import ActionPriorConfig
-from morphtransfer.evaluation import evaluate_in_env
+from morphtransfer.evaluation import evaluate_in_env, state_realism, visited_states
 from morphtransfer.pairing import discover_action_prior
 from morphtransfer.zoo import load_policy
 
@@ -33,20 +37,27 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (a smoke run: small data)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     candidates = [ActionPriorConfig([0, 1, j], [0, 1], [1, 1, s], [1, 1]) for j in (0, 1) for s in (1, -1)]
-    config = load_transfer_config("swimmer-4link", overlays=["public-code"])
+    config = load_transfer_config("swimmer-4link", overlays=["public-code"], overrides=args.set)
     policy = load_policy(SOURCE_ID)
     start = time.time()
     found, members = discover_action_prior(SOURCE_ID, TARGET_ID, policy, config=config, seed=args.seed, candidates=candidates,
                                            progress=False)
     seconds = time.time() - start
+    source_states = visited_states(gym.make(SOURCE_ID), policy, episodes=3, seed=30000)
+    realism = [state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=3, seed=30000),
+                             source_states, drop=[0, 1]) for maps, _ in members]
     returns = [evaluate_in_env(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, 10, 1000)["return_mean"]
                for maps, _ in members]
-    out = {"command": f"python benchmarks/discover_swimmer_motor3.py --seed {args.seed}",
+    out = {"command": " ".join(["python benchmarks/discover_swimmer_motor3.py", f"--seed {args.seed}", *(f"--set {o}" for o in args.set)]),
+           "machine": f"{platform.machine()}, {os.cpu_count()} CPU cores, torch {torch.__version__}, one torch thread",
+           "date": time.strftime("%Y-%m-%d"),
            "candidates": [c.__dict__ for c in candidates], "closed_loop_effect_error": found.scores, "chosen": found.chosen,
-           "held_out_score": [r.selection["best_score"] for _, r in members], "target_return_oracle": returns,
+           "held_out_score": [r.selection["best_score"] for _, r in members], "realism": realism,
+           "target_return_oracle": returns,
            "seconds": round(seconds, 1)}
     print(json.dumps(out, indent=1))
     if args.out:
