@@ -570,5 +570,5 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
     return DiscoveredPairing(candidates[chosen], candidates, scores, chosen, time.time() - start), members
 
 
-__all__ = ["DerivedPairing", "DiscoveredPairing", "Match", "Motor", "candidate_pairings", "closed_loop_effect_error",
+__all__ = ["DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
            "derive_action_prior", "discover_action_prior", "motor_cost", "motor_model", "motors", "mujoco_model"]
