@@ -19,6 +19,7 @@ import re
 import statistics
 import sys
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
@@ -149,6 +150,46 @@ def discovery_table() -> list[str]:
     return out
 
 
+def _candidate(c: dict) -> str:
+    """A pruned swimmer candidate by what its new motor copies: ``[0, 1, 0]``, with ``-`` where mirrored."""
+    mirrored = c["source_to_target_signs"][-1] < 0
+    return "[" + ", ".join(map(str, c["source_to_target"])) + "]" + (" mirrored" if mirrored else "")
+
+
+def swimmer_discovery_table() -> list[str]:
+    """The swimmer's open joint by discovery (``results/pairing/swimmer-4link-discovery-seed*.json``), per seed, and which
+    candidate each reward-free score picks (the target return is read only to judge them)."""
+    files = sorted((RESULTS / "pairing").glob("swimmer-4link-discovery-seed*.json"))
+    runs = {int(f.stem.rsplit("seed", 1)[1]): json.loads(f.read_text()) for f in files}
+    if not runs:
+        return ["(no runs)"]
+    labels = [_candidate(c) for c in next(iter(runs.values()))["candidates"]]
+    scores = {"closed-loop": "closed_loop_effect_error", "realism": "realism", "held-out": "held_out_score"}
+    out = ["| seed | target return of each candidate (" + " / ".join(labels) + ") | best | "
+           + " | ".join(f"{k} picks" for k in scores) + " | time |", "|---|---|---|" + "---|" * len(scores) + "---|"]
+    picked: dict[str, list[float]] = defaultdict(list)
+    best_count: dict[str, int] = defaultdict(int)
+    for seed, r in sorted(runs.items()):
+        returns = r["target_return_oracle"]
+        best = max(range(len(returns)), key=returns.__getitem__)
+        cells = []
+        for name, key in scores.items():
+            if key not in r:
+                cells.append("–")
+                continue
+            pick = min(range(len(r[key])), key=r[key].__getitem__)
+            picked[name].append(returns[pick])
+            best_count[name] += pick == best
+            cells.append(f"{labels[pick]}: {returns[pick]:.1f}")
+        out.append(f"| {seed} | " + " / ".join(f"{x:.1f}" for x in returns) + f" | {labels[best]} | " + " | ".join(cells)
+                   + f" | {r['seconds']:.0f} s |")
+    means = [statistics.mean(r["target_return_oracle"][i] for r in runs.values()) for i in range(len(labels))]
+    summary = [f"{statistics.mean(picked[n]):.1f} over {len(picked[n])} seeds, the best on {best_count[n]}" if picked[n] else "–"
+               for n in scores]
+    out.append("| mean | " + " / ".join(f"{m:.1f}" for m in means) + " | | " + " | ".join(summary) + " | |")
+    return out
+
+
 #: a rounds study's row: (method, rounds.policy_data) -> label
 ROUND_ROWS = {("ecc-prior", "both"): "rounds: policy data of both robots", ("ecc-prior", "none"): "refinement alone (no policy data)",
               ("ecc-prior", "source"): "rounds: source policy data only", ("ecc-prior", "target"): "rounds: target policy data only",
@@ -256,8 +297,37 @@ def table1_table() -> list[str]:
     return rows
 
 
-TABLES = {"table1": table1_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table}
-FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md"]
+
+def _table1_seeds(pair: str) -> Callable[[], list[str]]:
+    def table() -> list[str]:
+        """One pair's Table I runs per seed (``results/bench/table1/results.json``): the reward-free run's mean return,
+        the target-return run's in brackets."""
+        cells = json.loads((RESULTS / "bench" / "table1" / "results.json").read_text())["cells"]
+        by = {(c["method"], c["criterion"]): c for c in cells if c["pair"] == pair and not c["variant"]}
+        seeds = sorted({s for c in by.values() for s in c["seeds"]} | set(range(5)))
+        rows = ["| method | " + " | ".join(f"seed {s}" for s in seeds) + " | reward-free: mean ± std (seeds) | target-return: mean ± std (seeds) |",
+                "|---|" + "---|" * len(seeds) + "---|---|"]
+        for method, label in TABLE1_METHODS.items():
+            free = by.get((method, "none" if method == "handmade" else "unpaired"))
+            oracle = by.get((method, "target-return"))
+            if free is None and oracle is None:
+                continue
+            per = [{s: r for s, r in zip(c["seeds"], c["per_seed"])} if c else {} for c in (free, oracle)]
+            row = [label]
+            for s in seeds:
+                text = f"{per[0][s]:.1f}" if s in per[0] else "·"
+                row.append(text + (f" ({per[1][s]:.1f})" if s in per[1] else ""))
+            for c in (free, oracle):
+                row.append("–" if c is None else f"{c['mean']:.1f} ± {c['std']:.1f} ({c['n_seeds']})")
+            rows.append("| " + " | ".join(row) + " |")
+        return rows
+
+    return table
+
+
+TABLES = {"table1": table1_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
+          **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC}}
+FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 
 
