@@ -384,12 +384,12 @@ def _matches(mine: Sequence[Motor], theirs: Sequence[Motor], partner: dict[str, 
             b = theirs[paired[a.index]]
             out.append(Match(a, b, motor_cost(a, b)[1], chain_cost(a, b), f"{limb}; paired in chain order (cost: 1 - |cos(axes)|)"))
             continue
-        elif a.limb in one_to_one and _between_pairs(a, _chain(my_limbs[a.limb]), paired):
+        if a.limb in one_to_one and _between_pairs(a, _chain(my_limbs[a.limb]), paired):
             out.append(Match(a, theirs[0], 0, 0.0, f"{limb}; between two paired joints, no counterpart in the other chain: held still"))
             continue
-        else:
-            b = min(their_limbs[partner[a.limb]], key=lambda m: motor_cost(a, m)[0] + _tie(a.index, m.index))
-            how = "beyond the paired joints of its chain: copies the nearest"
+        b = min(their_limbs[partner[a.limb]], key=lambda m: motor_cost(a, m)[0] + _tie(a.index, m.index))
+        how = ("beyond the paired joints of its chain: copies the nearest" if a.limb in one_to_one
+               else "left out of the chain alignment: copies the nearest")
         cost, sign = motor_cost(a, b)
         out.append(Match(a, b, sign, cost, f"{limb}; {how}"))
     return out
