@@ -47,7 +47,6 @@ import json
 import math
 import multiprocessing
 import os
-import platform
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -62,7 +61,7 @@ if TYPE_CHECKING:
     from morphtransfer.domains import Domain
 
 from morphtransfer.config import SELECTION_CRITERIA, DataConfig, EvalConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict
-from morphtransfer.data import strict_json
+from morphtransfer.data import machine, strict_json
 
 #: The paper's Table I (5 seeds x 10 episodes, mean +- std, target-return selection), for the ratio column.
 #: ``ecc-prior`` is compared with the paper's ECC too: the paper's numbers come from its public code, which
@@ -247,13 +246,6 @@ def load_bench(path: str | Path) -> BenchSpec:
 
 
 # ---------------------------------------------------------------------------- one run
-def machine() -> dict[str, Any]:
-    """Where a run ran: host, CPU count, Python and the library versions."""
-    from morphtransfer.data import library_versions
-
-    return {"host": platform.node(), "cpus": os.cpu_count(), "python": platform.python_version(), **library_versions()}
-
-
 BASELINE_ROWS = {"oracle": "oracle_in_source", "random": "random_policy_in_target", "still": "still_in_target"}
 
 

@@ -27,6 +27,7 @@ import functools
 import json
 import math
 import os
+import platform
 import warnings
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -338,6 +339,28 @@ def library_versions() -> dict[str, str]:
     import mujoco
 
     return {"gymnasium": gym.__version__, "mujoco": mujoco.__version__, "numpy": np.__version__, "torch": torch.__version__}
+
+
+def cpu_model() -> str:
+    """The CPU's model name (Linux's ``/proc/cpuinfo``; else what ``platform`` says)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def machine() -> dict[str, Any]:
+    """Where a result was made: host, platform, CPU model and count, the CPU kernels torch uses, Python and library versions.
+
+    The kernels matter: the same ops round differently in their AVX2 and AVX-512 builds,
+    and a chaotic robot (a running cheetah) turns that into different returns from the
+    same policy and seeds.
+    """
+    return {"host": platform.node(), "platform": platform.platform(), "cpu": cpu_model(), "cpus": os.cpu_count(),
+            "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(), "python": platform.python_version(), **library_versions()}
 
 
 def collect(

@@ -29,6 +29,7 @@ from tqdm.auto import tqdm
 
 import morphtransfer_envs  # noqa: F401  (registers the MorphTransfer/* IDs)
 from morphtransfer.config import OFF_POLICY_ALGORITHMS, SourceConfig, to_dict
+from morphtransfer.data import machine
 from morphtransfer.evaluation import evaluate_in_env
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"td3": TD3, "sac": SAC, "ppo": PPO}
@@ -67,10 +68,6 @@ def library_versions() -> dict[str, str]:
     from morphtransfer.data import library_versions as core_versions
 
     return {"python": platform.python_version(), **core_versions(), "stable_baselines3": stable_baselines3.__version__}
-
-
-def machine() -> dict[str, Any]:
-    return {"platform": platform.platform(), "processor": platform.machine(), "cpu_count": os.cpu_count()}
 
 
 class ProgressBar(BaseCallback):

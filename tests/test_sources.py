@@ -54,7 +54,7 @@ def test_interrupted_training_resumes_from_checkpoint(tmp_path):
     assert saved["eval_episodes"] == 2 and len(saved["returns"]) == 2
     assert saved["seed"] == 3 and saved["eval_seeds"][0] != 3
     assert {"torch", "stable_baselines3", "mujoco"} <= set(saved["versions"])
-    assert saved["wall_time_s"] > 0 and saved["machine"]["cpu_count"] >= 1
+    assert saved["wall_time_s"] > 0 and saved["machine"]["cpus"] >= 1 and saved["machine"]["cpu"]
 
 
 class LineReach(gym.Env):
