@@ -325,7 +325,32 @@ def _table1_seeds(pair: str) -> Callable[[], list[str]]:
     return table
 
 
-TABLES = {"table1": table1_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
+
+#: The paper's Table III (HalfCheetah, ECC, by random-action trajectories per robot; target-return selection).
+PAPER_TABLE3 = {1000: 1981, 2000: 2061, 5000: 2113, 10000: 2308, 20000: 2283}
+
+
+def table3_table() -> list[str]:
+    """Table III as far as it is made (``results/bench/table3/results.json``): per dataset size, each criterion's mean ± std
+    over the seeds run, the per-seed returns, and the paper's number."""
+    cells = json.loads((RESULTS / "bench" / "table3" / "results.json").read_text())["cells"]
+    sizes = sorted({int(c["variant"].split("=", 1)[1]) for c in cells})
+    rows = ["| trajectories a robot | reward-free: per seed | mean ± std (seeds) | target-return: per seed | mean ± std (seeds) | paper (target-return) |",
+            "|---|---|---|---|---|---|"]
+    for n in sizes:
+        row = [f"{n:,}"]
+        for criterion in ("unpaired", "target-return"):
+            c = next((c for c in cells if c["variant"] == f"data.episodes={n}" and c["criterion"] == criterion), None)
+            if c is None:
+                row += ["–", "–"]
+                continue
+            row += [" / ".join(f"{x:.1f} (s{s})" for s, x in zip(c["seeds"], c["per_seed"])), f"{c['mean']:.1f} ± {c['std']:.1f} ({c['n_seeds']})"]
+        row.append(str(PAPER_TABLE3.get(n, "–")))
+        rows.append("| " + " | ".join(row) + " |")
+    return rows
+
+
+TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
           **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC}}
 FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)

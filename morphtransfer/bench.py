@@ -684,7 +684,8 @@ def run_bench(spec: BenchSpec, out: str | Path | None = None, workers: int = 1, 
             records[record["key"]] = record
             bar.set_postfix_str(f"{run.cell}: {np.mean(record['returns']):.1f}")
     bar.close()
-    ordered = [dict(records[keys[r]], reference=references[reference_of[keys[r]]]) for r in runs if keys[r] in records]
+    # a run made by another bench file with the same key (Table I's run is Table III's 1000-episode one) is named as this bench names it
+    ordered = [dict(records[keys[r]], run=dataclasses.asdict(r), reference=references[reference_of[keys[r]]]) for r in runs if keys[r] in records]
     write_tables(spec, out, ordered)
     if failed:
         raise BenchRunsFailed(failed)

@@ -196,6 +196,21 @@ def test_a_sweep_makes_one_run_per_value(tmp_path):
     assert [r.config().data.episodes for r in runs] == [10, 10, 20, 20]
 
 
+def test_a_sweep_reads_back_the_run_another_bench_made_and_names_it_by_its_value(smoke, tmp_path):
+    """Table III's 1000-episode runs are Table I's: the same config, the same key, read back and labelled by the sweep."""
+    path = tmp_path / "swept.yaml"
+    path.write_text(two_smoke_runs().replace("name: smoke", "name: swept") + "sweep: {data.episodes: [40]}\n")
+    out = tmp_path / "out"
+    for folder in ("runs", "baselines"):
+        shutil.copytree(smoke / folder, out / folder)
+    swept = run_bench(load_bench(path), out=out, progress=False, make_missing=False)
+    assert swept.computed == 0 and len(swept.runs) == 2
+    assert {r["run"]["variant"] for r in swept.runs} == {"data.episodes=40"}
+    made = {json.loads(p.read_text())["key"]: json.loads(p.read_text()) for p in (smoke / "runs").glob("*/run.json")}
+    assert all(made[r["key"]]["run"]["variant"] == "" and made[r["key"]]["returns"] == r["returns"] for r in swept.runs)
+    assert "(data.episodes=40)" in (out / "TABLE.md").read_text()
+
+
 def test_iqm_and_its_interval():
     assert iqm([1.0, 2.0, 3.0, 4.0]) == pytest.approx(2.5)  # the middle two
     assert iqm([0.0, 1.0, 2.0, 3.0, 100.0]) == pytest.approx(2.0)  # one trimmed from each end of five
