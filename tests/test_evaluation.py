@@ -159,21 +159,36 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
     assert len({h["scores"]["realism"] for h in checkpoints}) > 1  # scored afresh each time
 
     # one fit answers for every criterion it records: the checkpoint a recorded criterion would have chosen
-    # (recorded_choice) is the one a fit choosing by it chooses, to the bit
+    # (recorded_choice) is the one a fit choosing by it chooses, to the bit, where scoring draws no training noise
+    # (the L1 effect loss; this pair's KL draws the held-out score's noise from the training stream, and that fit
+    # trains on from another point of it: Method.selection_draws_noise)
     import torch
 
     from morphtransfer.maps import recorded_choice
 
-    by_return, alone = fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.criterion=target-return", "selection.target_return_episodes=1"),
-                           policy=policy, progress=False)
+    sound = ("train.effect_loss=l1", "train.phase2_steps=300", "selection.realism_episodes=1", "selection.target_return_episodes=1")
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.record=[realism,closed-loop,target-return]", *sound),
+                       policy=policy, progress=False)
+    checkpoints = [h for h in report.history if "selection_score" in h]
+    by_return, alone = fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.criterion=target-return", *sound), policy=policy, progress=False)
+    assert [-h["scores"]["target-return"] for h in checkpoints] == [-h["selection_score"] for h in alone.history if "selection_score" in h]
     recorded = recorded_choice(maps, report, "target-return")
-    assert recorded.selection["chosen"] == alone.selection["chosen"] != maps.selection["chosen"]  # here the criteria choose apart
+    assert recorded.selection["chosen"] == alone.selection["chosen"]
     assert recorded.selection["best_target_return"] == alone.selection["best_target_return"] and recorded.selection["uses_target_reward"]
     own = by_return.model.state_dict()
     assert all(torch.equal(v, own[k]) for k, v in recorded.model.state_dict().items())
     assert recorded.config.selection.criterion == "target-return" and maps.config.selection.criterion == "unpaired"
-    best = min(checkpoints, key=lambda h: h["scores"]["closed-loop"])  # each recorded criterion: its best-scored checkpoint
-    assert recorded_choice(maps, report, "closed-loop").selection["chosen"]["step"] == best["step"]
+    # each recorded criterion: its best-scored checkpoint, whose parameters are the fit's own only where the criteria agree
+    for criterion in ("realism", "closed-loop", "target-return"):
+        best = min(checkpoints, key=lambda h: h["scores"][criterion])["step"]
+        choice = recorded_choice(maps, report, criterion)
+        assert choice.selection["chosen"]["step"] == best
+        same = all(torch.equal(v, maps.model.state_dict()[k]) for k, v in choice.model.state_dict().items())
+        assert same == (best == maps.selection["chosen"]["step"])
+    # the maps are the recorded state's, whatever the fit chose (here a state no checkpoint had)
+    report.recorded_states["closed-loop"] = {k: torch.zeros_like(v) for k, v in report.recorded_states["closed-loop"].items()}
+    zeroed = recorded_choice(maps, report, "closed-loop").model.state_dict()
+    assert all(not v.any() for v in zeroed.values()) and any(v.any() for v in maps.model.state_dict().values())
     with pytest.raises(ValueError, match="'unpaired' was not recorded by this fit"):
         recorded_choice(maps, report, "unpaired")  # the criterion that chose: the fit's own maps
 
