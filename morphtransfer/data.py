@@ -355,9 +355,10 @@ def cpu_model() -> str:
 def machine() -> dict[str, Any]:
     """Where a result was made: host, platform, CPU model and count, the CPU kernels torch uses, Python and library versions.
 
-    The kernels matter: the same ops round differently in their AVX2 and AVX-512 builds,
-    and a chaotic robot (a running cheetah) turns that into different returns from the
-    same policy and seeds.
+    The kernels matter: builds of the same op for different vector widths (AVX2,
+    AVX-512) may add in different orders and so differ in the last bits, and a chaotic
+    robot (a running cheetah) can turn that into different returns from the same policy
+    and seeds.
     """
     return {"host": platform.node(), "platform": platform.platform(), "cpu": cpu_model(), "cpus": os.cpu_count(),
             "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(), "python": platform.python_version(), **library_versions()}
