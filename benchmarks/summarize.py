@@ -270,10 +270,15 @@ TABLE1_METHODS = {"ecc": "ECC as written", "ecc-nosym": "ECC w/o symmetric", "ec
                   "dcc": "DCC", "cyclegan": "CycleGAN", "random": "random maps", "handmade": "hand-made maps"}
 
 
+def _bench_cells(name: str) -> list[dict]:
+    """The cells of a committed bench (``results/bench/NAME/results.json``)."""
+    return json.loads((RESULTS / "bench" / name / "results.json").read_text())["cells"]
+
+
 def table1_table() -> list[str]:
     """Table I as far as it is made (``results/bench/table1/results.json``, reward-free selection): per cell the mean
     ± std over the seeds run, how many, and the paper's number with ours / paper."""
-    cells = json.loads((RESULTS / "bench" / "table1" / "results.json").read_text())["cells"]
+    cells = _bench_cells("table1")
     by = {(c["pair"], c["method"]): c for c in cells if c["criterion"] in ("unpaired", "none") and not c["variant"]}
     pairs = list(dict.fromkeys(c["pair"] for c in cells))
     rows = ["| pair | oracle | holding still | " + " | ".join(TABLE1_METHODS.values()) + " |",
@@ -302,7 +307,7 @@ def _table1_seeds(pair: str) -> Callable[[], list[str]]:
     def table() -> list[str]:
         """One pair's Table I runs per seed (``results/bench/table1/results.json``): the reward-free run's mean return,
         the target-return run's in brackets."""
-        cells = json.loads((RESULTS / "bench" / "table1" / "results.json").read_text())["cells"]
+        cells = _bench_cells("table1")
         by = {(c["method"], c["criterion"]): c for c in cells if c["pair"] == pair and not c["variant"]}
         seeds = sorted({s for c in by.values() for s in c["seeds"]} | set(range(5)))
         rows = ["| method | " + " | ".join(f"seed {s}" for s in seeds) + " | reward-free: mean ± std (seeds) | target-return: mean ± std (seeds) |",
@@ -333,7 +338,7 @@ PAPER_TABLE3 = {1000: 1981, 2000: 2061, 5000: 2113, 10000: 2308, 20000: 2283}
 def table3_table() -> list[str]:
     """Table III as far as it is made (``results/bench/table3/results.json``): per dataset size, each criterion's mean ± std
     over the seeds run, the per-seed returns, and the paper's number."""
-    cells = json.loads((RESULTS / "bench" / "table3" / "results.json").read_text())["cells"]
+    cells = _bench_cells("table3")
     sizes = sorted({int(c["variant"].split("=", 1)[1]) for c in cells})
     rows = ["| trajectories a robot | reward-free: per seed | mean ± std (seeds) | target-return: per seed | mean ± std (seeds) | paper (target-return) |",
             "|---|---|---|---|---|---|"]
