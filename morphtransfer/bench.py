@@ -125,7 +125,7 @@ class Run:
         if self.method == HANDMADE:  # only the maps and the evaluation decide it
             config = self.config()
             ident = {"format": RUN_FORMAT, "pair": ident["pair"], "method": HANDMADE, "state_index": list(pair.handmade_state_index or ()),
-                     "action_prior": to_dict(config.action_prior), "eval": to_dict(config.eval)}
+                     "action_prior": _prior_identity(to_dict(config.action_prior)), "eval": to_dict(config.eval)}
         return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     @property
@@ -147,7 +147,13 @@ def _identity(full: TransferConfig) -> dict[str, Any]:
     if full.train.adversarial_data == "all":  # the loop's behaviour before the option
         del config["train"]["adversarial_data"]
     config["train"]["effect_loss"] = full.resolved_effect_loss()  # "auto" and the value it gives are the same run
+    config["action_prior"] = _prior_identity(config["action_prior"])
     return config
+
+
+def _prior_identity(prior: dict[str, Any]) -> dict[str, Any]:
+    """An action prior as it identifies a run: ``open_motors`` left out at its default (the runs made before it existed)."""
+    return {k: v for k, v in prior.items() if not (k == "open_motors" and v == "nearest")}
 
 
 @dataclass

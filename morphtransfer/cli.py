@@ -229,8 +229,14 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
     start = time.time()
     members = fit_seeds(sources, targets, [c.seed for c in configs], config=configs[0], policy=policy)
     seconds = time.time() - start
-    if members[0][1].action_prior.get("report"):
-        print("action prior derived from the robots' models:\n" + "\n".join(members[0][1].action_prior["report"]))
+    found = members[0][1].action_prior
+    if found.get("report"):
+        print("action prior derived from the robots' models:\n" + "\n".join(found["report"]))
+    if "scores" in found:  # discovered per seed
+        for maps, report in members:
+            print(f"seed {maps.config.seed}: pairing {report.action_prior['chosen']} of {report.action_prior['candidates']} "
+                  f"candidates (closed-loop effect errors {[round(x, 4) for x in report.action_prior['scores']]}): "
+                  f"source_to_target {maps.config.action_prior.source_to_target}, signs {maps.config.action_prior.source_to_target_signs}")
     for (maps, report), out in zip(members, outs):
         maps.save(out)
         print(f"wrote {out} (seed {maps.config.seed}; selection: {report.selection})")

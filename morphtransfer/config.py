@@ -443,6 +443,10 @@ class EvalConfig:
         _check_range("eval.num_envs", self.num_envs, 1)
 
 
+#: what a derived pairing does with the motors its models leave open (:attr:`ActionPriorConfig.open_motors`)
+OPEN_MOTORS = ("nearest", "discover")
+
+
 @dataclass
 class ActionPriorConfig:
     """A hand-made joint correspondence between the action spaces (optional prior).
@@ -458,14 +462,24 @@ class ActionPriorConfig:
     MuJoCo models (:mod:`morphtransfer.pairing`). Only methods that say so
     (``ecc-prior``) use it: it is knowledge about the morphologies the paper's method
     does not assume, taken from the public code's first phase ("copy the nearest joint").
+
+    ``open_motors`` says what a derived pairing does with the target motors its models
+    leave open (a chain's extra tip joint, a limb with no partner of its own:
+    :attr:`morphtransfer.pairing.Match.open_to`): ``"nearest"`` copies the nearest motor;
+    ``"discover"`` fits every copy of them, either sign, as members of one batched fit per
+    seed and keeps the one the closed-loop effect error picks
+    (:func:`morphtransfer.pairing.open_candidates`; needs the source policy, and at most
+    ``OPEN_CANDIDATE_LIMIT`` candidates).
     """
 
     source_to_target: list[int] = field(default_factory=list)
     target_to_source: list[int] = field(default_factory=list)
     source_to_target_signs: list[int] = field(default_factory=list)
     target_to_source_signs: list[int] = field(default_factory=list)
+    open_motors: str = "nearest"
 
     def __post_init__(self) -> None:
+        _check_choice("action_prior.open_motors", self.open_motors, OPEN_MOTORS)
         for name in ("source_to_target", "target_to_source"):
             for i in getattr(self, name):
                 _check_range(f"action_prior.{name}", i, 0)
@@ -476,6 +490,9 @@ class ActionPriorConfig:
                 raise ValueError(f"action_prior.{name}_signs: each entry is 1, -1 or 0 (no counterpart), got {signs}")
         if bool(self.source_to_target) != bool(self.target_to_source):
             raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")
+        if self.open_motors != "nearest" and self.given:
+            raise ValueError(f"action_prior.open_motors={self.open_motors!r} applies to a pairing derived from the robots' models; "
+                             "this config gives the table itself")
 
     def signs(self, name: str) -> list[int]:
         """The signs of ``name`` (``"source_to_target"`` or ``"target_to_source"``), ``+1`` where none are given."""

@@ -348,13 +348,13 @@ def fit_members(
     seeds = [c.seed for c in configs]
     sources, targets = _per_member(source, "source", len(configs)), _per_member(target, "target", len(configs))
     src, tgt = sources[0], targets[0]
-    priors = _with_action_priors(configs, src, tgt, policy, progress, device)
+    priors = _with_action_priors(configs, sources, targets, policy, progress, device)
     configs = [c for c, _, _ in priors]
-    if len(configs) == 1 and init is None and priors[0][2] is not None:
-        # discovery already fitted this very config (same seed, data and prior) as one of its candidates
-        maps, report = priors[0][2]
-        report.action_prior = dict(priors[0][1])
-        return [(maps, report)]
+    if init is None and all(fitted is not None for _, _, fitted in priors):
+        # discovery already fitted each config (same seed, data and prior) as one of its candidates
+        for _, found, (_, report) in priors:
+            report.action_prior = dict(found)
+        return [fitted for _, _, fitted in priors]
     base = configs[0]
     if base.rounds.rounds and policy is None:
         raise ValueError(f"rounds.rounds={base.rounds.rounds}: policy-data rounds run the source policy; give fit(policy=...)")
@@ -504,34 +504,52 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
 Fitted = tuple["TransferMaps", FitReport]
 
 
-def _with_action_priors(configs: list[TransferConfig], source: Domain, target: Domain, policy: Any = None,
+def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], targets: list[Domain], policy: Any = None,
                         progress: bool = True, device: str = "cpu") -> list[tuple[TransferConfig, dict[str, Any], Fitted | None]]:
     """Each config with the action prior its method needs, how it was found, and the config's fit if finding it made one.
 
-    Given in the config; else derived once from the robots' MuJoCo models; else, with a
-    source ``policy``, discovered (:func:`morphtransfer.pairing.discover_action_prior`),
-    which fits every candidate pairing: the chosen one's fit is that of the config itself.
+    Given in the config; else derived once from the robots' MuJoCo models (with
+    ``action_prior.open_motors: discover``, the motors the models leave open then
+    discovered per config); else, with a source ``policy``, discovered per config
+    (:func:`morphtransfer.pairing.discover_action_prior`), which fits every candidate
+    pairing with the config's seed and domains: the chosen one's fit is that of the config itself.
     """
     if not get_method(configs[0].method).needs_action_prior:
         return [(c, {}, None) for c in configs]
-    derived: tuple[TransferConfig, dict[str, Any], Fitted | None] | None = None
+    from morphtransfer.pairing import discover_action_prior, open_candidates
+
+    derived: Any = False  # the models' pairing, read once: the same for every seed (None: the robots have no models)
     out = []
-    for c in configs:
+    for c, source, target in zip(configs, sources, targets):
         if c.action_prior.given:
             out.append((c, {"found_by": "given in the config"}, None))
             continue
-        derived = derived or _derived_action_prior(c, source, target, policy, progress, device)
-        config = dataclasses.replace(c, action_prior=derived[0].action_prior)
-        fitted = derived[2] if derived[2] is not None and derived[2][0].config == config else None  # the same run, or not reused
-        out.append((config, derived[1], fitted))
+        if derived is False:
+            derived = _model_pairing(c, source, target, policy)
+        candidates = None
+        if derived is not None:
+            if c.action_prior.open_motors == "nearest" or not derived.open_motors:
+                out.append((dataclasses.replace(c, action_prior=derived.prior), derived.as_dict(), None))
+                continue
+            if policy is None:
+                raise ValueError("action_prior.open_motors='discover' fits a candidate for each copy of the open target motors "
+                                 f"{derived.open_motors} and picks one by rollouts of the source policy: give fit(policy=...)")
+            candidates = open_candidates(derived)
+        found, members = discover_action_prior(source, target, policy, config=c, candidates=candidates, progress=progress,
+                                               device=device)
+        how = found.as_dict()
+        if derived is not None:
+            how = {**how, "found_by": f"derived from the MuJoCo models, open motors {derived.open_motors} discovered: "
+                                      + how["found_by"], "report": derived.as_dict()["report"]}
+        config = dataclasses.replace(c, action_prior=dataclasses.replace(found.prior, open_motors="nearest"))
+        fitted = members[found.chosen]
+        out.append((config, how, fitted if fitted[0].config == config else None))  # reused where it is the same run
     return out
 
 
-def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain, policy: Any = None,
-                          progress: bool = True, device: str = "cpu") -> tuple[TransferConfig, dict[str, Any], Fitted | None]:
-    """``config`` with the action prior derived from the robots' MuJoCo models (or discovered), how it was found,
-    and, when discovered, the chosen candidate's fit (``config`` with that prior)."""
-    from morphtransfer.pairing import derive_action_prior, discover_action_prior, mujoco_model
+def _model_pairing(config: TransferConfig, source: Domain, target: Domain, policy: Any = None) -> Any:
+    """The pairing derived from the robots' MuJoCo models; ``None`` where they have none and a ``policy`` can discover it."""
+    from morphtransfer.pairing import derive_action_prior, mujoco_model
 
     robots = []
     for role, domain in (("source", source), ("target", target)):
@@ -541,12 +559,9 @@ def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain
                              f"the config or the {role} env")
         robots.append(domain.make_env(role))
     try:
-        fitted = None
-        if all(mujoco_model(r) is not None for r in robots) or policy is None:
-            derived = derive_action_prior(*robots)
-        else:
-            derived, members = discover_action_prior(source, target, policy, config=config, progress=progress, device=device)
-            fitted = members[derived.chosen]
+        if policy is not None and not all(mujoco_model(r) is not None for r in robots):
+            return None
+        return derive_action_prior(*robots)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"method {config.method!r} needs an action prior: none is given, and it cannot be derived ({exc}); "
                          "give action_prior in the config, or a source policy (fit(policy=...)) to discover it") from exc
@@ -554,7 +569,6 @@ def _derived_action_prior(config: TransferConfig, source: Domain, target: Domain
         for robot, domain in zip(robots, (source, target)):
             if robot is not domain.env:  # made here, not the caller's instance
                 robot.close()
-    return dataclasses.replace(config, action_prior=derived.prior), derived.as_dict(), fitted
 
 
 def _per_member(domain: DomainLike | Sequence[DomainLike], role: str, members: int) -> list[Domain]:

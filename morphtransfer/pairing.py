@@ -56,6 +56,14 @@ Robots without models (any Gymnasium env) get theirs by discovery
 batched fit, and the one whose transfer the source's inverse model reads as the
 policy's own actions (:func:`closed_loop_effect_error`, from rollouts that read no
 target reward) is kept.
+
+The two meet where the models leave a copy *open* (:attr:`Match.open_to`): a joint past
+the paired joints of its chain, or in a limb with no partner of its own, copies the
+nearest motor by rule, not because the models say it moves alike. With
+``action_prior.open_motors: discover`` each open motor's copies (every motor of the limb
+it copies from, either sign; :func:`open_candidates`) are discovered, the rest kept as
+derived. The swimmer's extra tip joint is such a motor: which copy transfers best
+changes from seed to seed (results/README.md).
 """
 
 from __future__ import annotations
@@ -75,6 +83,7 @@ from morphtransfer.config import ActionPriorConfig, RoundsConfig
 DEPTH_WEIGHT = 10.0  #: a hip never pairs with an ankle while any hip is free
 GAP_COST = 0.5  #: leaving a motor out of a chain's alignment: a pair is kept when 1 - |cos(axes)| is below twice this
 POSITION_TIE = 1e-3  #: weight of the anchors' distance (m) in the chain alignment: breaks ties of parallel axes
+OPEN_CANDIDATE_LIMIT = 16  #: most candidate pairings :func:`open_candidates` gives (each a member of one batched fit)
 _MAX_EXACT = 12  # exact assignment up to this many items (bitmask DP); greedy above
 
 
@@ -104,6 +113,13 @@ class Match:
     sign: int  #: -1 mirrored, 0 held still (``copies`` is then a placeholder, as in a hand-written table)
     cost: float  #: :func:`chain_cost` for motors paired in chain order, :func:`motor_cost` for a copy of the nearest
     why: str
+    #: the other robot's motors this one could copy as well, where the models do not decide (a chain's extra tip joint,
+    #: a limb with no partner of its own): its *open* options (:func:`open_candidates`); empty where they decide
+    open_to: tuple[int, ...] = ()
+
+    @property
+    def open(self) -> bool:
+        return bool(self.open_to)
 
 
 @dataclass
@@ -113,6 +129,11 @@ class DerivedPairing:
     prior: ActionPriorConfig
     target_matches: list[Match] = field(default_factory=list)  #: per target motor: the source motor it copies
     source_matches: list[Match] = field(default_factory=list)  #: per source motor: the target motor it copies
+
+    @property
+    def open_motors(self) -> list[int]:
+        """The target motors whose copy the models leave open (:attr:`Match.open_to`)."""
+        return [m.motor.index for m in self.target_matches if m.open]
 
     def report(self) -> str:
         """One line per motor: what it copies and why."""
@@ -132,7 +153,8 @@ class DerivedPairing:
 
 def _line(m: Match) -> str:
     sign = {1: "", -1: "mirrored, ", 0: "held still, "}[m.sign]
-    return f"  {m.motor.index}: {m.motor.name} <- {m.copies.index}: {m.copies.name} ({sign}cost {m.cost:.2f}; {m.why})"
+    open_to = f"; open: could copy {list(m.open_to)}" if m.open else ""
+    return f"  {m.motor.index}: {m.motor.name} <- {m.copies.index}: {m.copies.name} ({sign}cost {m.cost:.2f}; {m.why}{open_to})"
 
 
 # ---------------------------------------------------------------------------- models
@@ -380,9 +402,12 @@ def _matches(mine: Sequence[Motor], theirs: Sequence[Motor], partner: dict[str, 
     for a in mine:
         limb = (f"limb {a.limb} matched to limb {partner[a.limb]}" if a.limb in one_to_one
                 else f"limb {a.limb} has no partner of its own, copies the nearest limb {partner[a.limb]}")
+        # the models decide a copy within two matched limbs; a limb of no partner's, or a joint past the other chain's tip, is open
+        options = tuple(sorted(m.index for m in their_limbs[partner[a.limb]]))
         if a.index in paired:
             b = theirs[paired[a.index]]
-            out.append(Match(a, b, motor_cost(a, b)[1], chain_cost(a, b), f"{limb}; paired in chain order (cost: 1 - |cos(axes)|)"))
+            out.append(Match(a, b, motor_cost(a, b)[1], chain_cost(a, b), f"{limb}; paired in chain order (cost: 1 - |cos(axes)|)",
+                             () if a.limb in one_to_one else options))
             continue
         if a.limb in one_to_one and _between_pairs(a, _chain(my_limbs[a.limb]), paired):
             out.append(Match(a, theirs[0], 0, 0.0, f"{limb}; between two paired joints, no counterpart in the other chain: held still"))
@@ -391,7 +416,7 @@ def _matches(mine: Sequence[Motor], theirs: Sequence[Motor], partner: dict[str, 
         how = ("beyond the paired joints of its chain: copies the nearest" if a.limb in one_to_one
                else "left out of the chain alignment: copies the nearest")
         cost, sign = motor_cost(a, b)
-        out.append(Match(a, b, sign, cost, f"{limb}; {how}"))
+        out.append(Match(a, b, sign, cost, f"{limb}; {how}", options))
     return out
 
 
@@ -491,6 +516,32 @@ def candidate_pairings(source_dim: int, target_dim: int, limit: int = 64) -> lis
     return out
 
 
+def open_candidates(derived: DerivedPairing, limit: int = OPEN_CANDIDATE_LIMIT) -> list[ActionPriorConfig]:
+    """The derived pairing with each open target motor (:attr:`Match.open_to`) copying each of its options, either sign.
+
+    Every settled entry, and the source-to-target direction, stay as derived. The order:
+    the open motors' options in turn (the first open motor slowest), each option's source
+    motor ascending and then ``+1`` before ``-1``. Empty where no motor is open. Raises
+    ``ValueError`` if there are more than ``limit`` (each is a member of one batched fit).
+    """
+    open_matches = [m for m in derived.target_matches if m.open]
+    if not open_matches:
+        return []
+    count = math.prod(2 * len(m.open_to) for m in open_matches)
+    if count > limit:
+        raise ValueError(f"{len(open_matches)} open target motors ({[m.motor.index for m in open_matches]}) give {count} candidate "
+                         f"pairings, over the limit of {limit}: give action_prior, or action_prior.open_motors: nearest")
+    prior = derived.prior
+    out = []
+    for choice in itertools.product(*[[(j, s) for j in m.open_to for s in (1, -1)] for m in open_matches]):
+        copies, signs = list(prior.source_to_target), prior.signs("source_to_target")
+        for m, (j, s) in zip(open_matches, choice):
+            copies[m.motor.index], signs[m.motor.index] = j, s
+        out.append(ActionPriorConfig(source_to_target=copies, target_to_source=list(prior.target_to_source),
+                                     source_to_target_signs=signs, target_to_source_signs=prior.signs("target_to_source")))
+    return out
+
+
 def _surjections(n: int, m: int):
     """Tuples of length ``n`` over ``range(m)`` that use every value."""
     for t in itertools.product(range(m), repeat=n):
@@ -571,4 +622,4 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
 
 
 __all__ = ["DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
-           "derive_action_prior", "discover_action_prior", "motor_cost", "motor_model", "motors", "mujoco_model"]
+           "derive_action_prior", "discover_action_prior", "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidates"]

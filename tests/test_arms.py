@@ -194,6 +194,7 @@ def test_the_arm_pairings_derived_from_the_models_are_the_hand_written_tables(en
     for source, target, pair in (("Jaco", "Kinova3", "jaco-kinova3"), ("UR5e", "Panda", "ur5e-panda")):
         d, hand = derive_action_prior(envs[source], envs[target]), load_transfer_config(pair).action_prior
         assert d.prior == hand, pair
+        assert not d.open_motors, pair  # every joint paired in chain order or held still: the models decide them all
         assert "command" in d.target_matches[-1].why and d.target_matches[-1].copies is d.source_matches[-1].motor  # gripper to gripper
     assert d.prior.source_to_target_signs == [1, 1, 0, -1, 0, -1, 1, 1]  # Panda's arm and forearm rolls held still
     assert [m.motor.name for m in d.target_matches if m.sign == 0] == ["robot0_joint3", "robot0_joint5"]

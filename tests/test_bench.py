@@ -156,6 +156,16 @@ def test_a_bench_that_changes_a_setting_is_a_new_run():
     assert not base & {r.key() for r in changed.runs()}
 
 
+def test_open_motors_at_its_default_keeps_the_runs_made_before_it_and_discover_is_a_new_run():
+    spec = load_bench(SMOKE)
+    no_table = [*spec.set, *(f"action_prior.{k}=[]" for k in ("source_to_target", "target_to_source", "source_to_target_signs",
+                                                                "target_to_source_signs"))]
+    keys = {o: {r.key() for r in BenchSpec(**{**spec.__dict__, "set": [*no_table, *o]}).runs()}
+            for o in ((), ("action_prior.open_motors=nearest",), ("action_prior.open_motors=discover",))}
+    assert keys[()] == keys[("action_prior.open_motors=nearest",)]
+    assert not keys[()] & keys[("action_prior.open_motors=discover",)]
+
+
 def test_auto_effect_loss_and_the_value_it_gives_are_one_run():
     spec = load_bench(SMOKE)  # the synthetic pair's config pins the KL: unpin it, then name each method's own
     auto = BenchSpec(**{**spec.__dict__, "set": [*spec.set, "train.effect_loss=auto"]})

@@ -10,7 +10,7 @@ import torch
 
 from morphtransfer import fit, load_transfer_config
 from morphtransfer.config import ActionPriorConfig
-from morphtransfer.pairing import action_changing_wrapper, align, derive_action_prior, motors, mujoco_model
+from morphtransfer.pairing import action_changing_wrapper, align, derive_action_prior, motors, mujoco_model, open_candidates
 from morphtransfer_envs.morphologies._spec import load_stock, move_actuators_to_end
 from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
 from tests.test_action_prior import build
@@ -47,6 +47,35 @@ def test_the_five_leg_ant_pairs_legs_by_where_they_sit_and_mirrors_a_mirrored_an
     assert d.prior.source_to_target[6:] == [4, 5, 6, 7] and d.prior.target_to_source[6:] == [8, 9]
     # leg 5 is built from leg 4, whose ankle turns the other way from leg 3's: copied mirrored
     assert d.prior.source_to_target_signs == [1] * 9 + [-1] and d.prior.target_to_source_signs == [1] * 7 + [-1]
+
+
+def test_the_models_leave_open_a_chains_extra_tip_joint_and_a_limb_with_no_partner():
+    swimmer, cheetah, ant = derived("swimmer-4link"), derived("halfcheetah-3leg"), derived("ant-5leg")
+    assert swimmer.open_motors == [2] and swimmer.target_matches[2].open_to == (0, 1)  # past the source chain's tip
+    assert cheetah.open_motors == [3, 4, 5] and {m.open_to for m in cheetah.target_matches if m.open} == {(0, 1, 2)}  # leg 2
+    assert ant.open_motors == [6, 7] and ant.target_matches[6].open_to == (4, 5)  # the turned back leg: no stock leg its own
+    assert not any(m.open for m in swimmer.source_matches + cheetah.source_matches + ant.source_matches)  # each has a partner
+    assert "open: could copy [0, 1]" in swimmer.report()
+
+
+def test_open_candidates_copy_each_open_motor_from_each_option_with_either_sign():
+    swimmer = derived("swimmer-4link")
+    # the candidates of benchmarks/discover_swimmer_motor3.py (results/pairing/), in its order
+    assert open_candidates(swimmer) == [ActionPriorConfig([0, 1, j], [0, 1], [1, 1, s], [1, 1]) for j in (0, 1) for s in (1, -1)]
+    ant = open_candidates(derived("ant-5leg"))
+    assert len(ant) == 16 and len({(tuple(c.source_to_target), tuple(c.source_to_target_signs)) for c in ant}) == 16
+    assert all(c.source_to_target[:6] + c.source_to_target[8:] == [0, 1, 2, 3, 4, 5, 6, 7] for c in ant)  # settled ones kept
+    assert all(c.target_to_source_signs == [1] * 7 + [-1] for c in ant)
+    with pytest.raises(ValueError, match=r"3 open target motors \(\[3, 4, 5\]\) give 216 candidate pairings, over the limit of 16"):
+        open_candidates(derived("halfcheetah-3leg"))
+    assert open_candidates(derive_action_prior(*(gym.make(PAIRS["swimmer-4link"][0]),) * 2)) == []  # a robot against itself
+
+
+def test_open_motors_is_a_choice_for_derived_pairings_only():
+    with pytest.raises(ValueError, match="action_prior.open_motors.*'sometimes'"):
+        ActionPriorConfig(open_motors="sometimes")
+    with pytest.raises(ValueError, match="applies to a pairing derived from the robots' models"):
+        ActionPriorConfig([0, 1, 0], [0, 1], open_motors="discover")
 
 
 def test_the_chain_alignment_keeps_the_order_and_leaves_out_what_has_no_counterpart():
@@ -123,6 +152,30 @@ def test_a_fit_without_a_table_derives_it_and_says_so():
     given = load_transfer_config("swimmer-4link", overrides=SMALL_FIT)
     maps, report = fit(*PAIRS["swimmer-4link"], config=given, progress=False)
     assert report.action_prior == {"found_by": "given in the config"} and maps.config.action_prior.source_to_target == [0, 1, 0]
+
+
+def test_a_fit_with_open_motors_discover_fits_each_copy_of_the_swimmers_open_joint_and_keeps_the_closed_loop_pick():
+    """The wiring on small data, one fit per seed (what the choice is worth: results/pairing/swimmer-4link-discovery-seed*.json)."""
+    import functools
+
+    from morphtransfer.maps import fit_seeds
+    from morphtransfer.zoo import load_policy
+
+    config = load_transfer_config(None, overrides=[*SMALL_FIT, "action_prior.open_motors=discover"])
+    source, target_id = PAIRS["swimmer-4link"]
+    target = functools.partial(gym.make, target_id, max_episode_steps=50)  # short scoring rollouts
+    with pytest.raises(ValueError, match=r"open target motors \[2\].*give fit\(policy=\.\.\.\)"):
+        fit(source, target, config=config, progress=False)
+    policy = load_policy(source)
+    fitted = fit_seeds(source, target, config=config, seeds=[0, 1], policy=policy, progress=False)
+    for maps, report in fitted:
+        found = report.action_prior
+        assert found["found_by"].startswith("derived from the MuJoCo models, open motors [2] discovered")
+        assert found["candidates"] == 4 and found["scores"][found["chosen"]] == min(found["scores"])
+        chosen = open_candidates(derived("swimmer-4link"))[found["chosen"]]
+        assert maps.config.action_prior == chosen  # saved with the maps as the table it is (open_motors back to "nearest")
+        assert any("open: could copy [0, 1]" in line for line in found["report"])
+    assert fitted[0][1].action_prior["scores"] != fitted[1][1].action_prior["scores"]  # each seed's own discovery
 
 
 def test_robots_that_are_not_mujoco_models_need_a_table():
