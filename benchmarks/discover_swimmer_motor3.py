@@ -2,9 +2,11 @@
 
     python benchmarks/discover_swimmer_motor3.py --seed 0 --out results/pairing/swimmer-4link-discovery-seed0.json
 
-Motors 1 and 2 copy their own (every table agrees); the new motor 3 copies source motor
-1 or 2, with either sign: 4 candidates, fitted side by side with the public-code preset
-and one seed, scored by the closed-loop effect error (``morphtransfer.pairing``). Each
+Motors 1 and 2 copy their own (every table agrees); the new motor 3, which the models leave
+open, copies source motor 1 or 2, with either sign: 4 candidates
+(``morphtransfer.pairing.open_candidates``, the candidates of ``action_prior.open_motors:
+discover``), fitted side by side with the public-code preset and one seed, scored by the
+closed-loop effect error (``morphtransfer.pairing``). Each
 candidate's held-out selection score, its state-realism score (3 episodes of each policy,
 seeds 30000-30002, the coordinates left out, as ``benchmarks/selection_study.py``; no
 reward read) and, as an oracle read only here, its target return (10 episodes) are
@@ -15,8 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import time
 from pathlib import Path
 
@@ -25,9 +25,9 @@ import torch
 
 import morphtransfer_envs  # noqa: F401
 from morphtransfer import CrossDomainTransferWrapper, load_transfer_config
-from morphtransfer.config import ActionPriorConfig
+from morphtransfer.data import machine
 from morphtransfer.evaluation import evaluate_in_env, state_realism, visited_states
-from morphtransfer.pairing import discover_action_prior
+from morphtransfer.pairing import derive_action_prior, discover_action_prior, open_candidates
 from morphtransfer.zoo import load_policy
 
 SOURCE_ID, TARGET_ID = "MorphTransfer/Swimmer-v0", "MorphTransfer/Swimmer4Link-v0"
@@ -40,7 +40,7 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (a smoke run: small data)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    candidates = [ActionPriorConfig([0, 1, j], [0, 1], [1, 1, s], [1, 1]) for j in (0, 1) for s in (1, -1)]
+    candidates = open_candidates(derive_action_prior(gym.make(SOURCE_ID), gym.make(TARGET_ID)))
     config = load_transfer_config("swimmer-4link", overlays=["public-code"], overrides=args.set)
     policy = load_policy(SOURCE_ID)
     start = time.time()
@@ -53,7 +53,7 @@ def main() -> None:
     returns = [evaluate_in_env(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, 10, 1000)["return_mean"]
                for maps, _ in members]
     out = {"command": " ".join(["python benchmarks/discover_swimmer_motor3.py", f"--seed {args.seed}", *(f"--set {o}" for o in args.set)]),
-           "machine": f"{platform.machine()}, {os.cpu_count()} CPU cores, torch {torch.__version__}, one torch thread",
+           "machine": {**machine(), "torch_threads": 1},
            "date": time.strftime("%Y-%m-%d"),
            "candidates": [c.__dict__ for c in candidates], "closed_loop_effect_error": found.scores, "chosen": found.chosen,
            "held_out_score": [r.selection["best_score"] for _, r in members], "realism": realism,

@@ -183,10 +183,13 @@ def swimmer_discovery_table() -> list[str]:
             cells.append(f"{labels[pick]}: {returns[pick]:.1f}")
         out.append(f"| {seed} | " + " / ".join(f"{x:.1f}" for x in returns) + f" | {labels[best]} | " + " | ".join(cells)
                    + f" | {r['seconds']:.0f} s |")
-    means = [statistics.mean(r["target_return_oracle"][i] for r in runs.values()) for i in range(len(labels))]
-    summary = [f"{statistics.mean(picked[n]):.1f} over {len(picked[n])} seeds, the best on {best_count[n]}" if picked[n] else "–"
+    def over_seeds(xs: list[float]) -> str:
+        return f"{statistics.mean(xs):.1f} ± {statistics.stdev(xs):.1f}" if len(xs) > 1 else f"{xs[0]:.1f}"
+
+    fixed = [over_seeds([r["target_return_oracle"][i] for r in runs.values()]) for i in range(len(labels))]
+    summary = [f"{over_seeds(picked[n])} over {len(picked[n])} seeds, the best on {best_count[n]}" if picked[n] else "–"
                for n in scores]
-    out.append("| mean | " + " / ".join(f"{m:.1f}" for m in means) + " | | " + " | ".join(summary) + " | |")
+    out.append("| mean ± std | " + " / ".join(fixed) + " | | " + " | ".join(summary) + " | |")
     return out
 
 
