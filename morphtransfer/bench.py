@@ -392,6 +392,7 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
     start = time.time()
     if first.method == HANDMADE:
         chosen = {first.criterion: (handmade_maps(first.pair, config), {})}
+        checkpoints: list[dict[str, Any]] = []
         action_prior: dict[str, Any] = {"found_by": "the pair config's action_prior"}
     else:
         others = [r.criterion for r in runs[1:] if r.criterion not in config.selection.scored]
@@ -405,6 +406,8 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
         for r in runs[1:]:
             chosen[r.criterion] = (recorded_choice(maps, report, r.criterion), report.selection["recorded_best"][r.criterion])
         action_prior = report.action_prior
+        # every scored checkpoint's score under each criterion: how well a reward-free score ranks a fit's checkpoints
+        checkpoints = [{k: h[k] for k in ("step", "where", "scores")} for h in report.history if "scores" in h]
     fit_seconds = time.time() - start
     keys = [r.key() for r in runs]
     records = []
@@ -416,6 +419,8 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
                   "machine": machine()}
         if len(runs) > 1:
             record["fit_shared_with"] = [k for k in keys if k != key]
+        if checkpoints:
+            record["checkpoints"] = checkpoints
         records.append(record)
     return records
 

@@ -99,6 +99,12 @@ def test_runs_share_their_datasets_and_sharing_changes_no_result(smoke):
     by_return = next(r for r in load_bench(SMOKE).runs() if r.method == "ecc" and r.criterion == "target-return")
     shared, alone = json.loads((smoke / "runs" / by_return.key() / "run.json").read_text()), run_one(by_return, data_dir=str(cache))
     assert alone["returns"] == shared["returns"] and alone["selection"] == shared["selection"] and "fit_shared_with" not in alone
+    # the shared fit records every checkpoint's score under both criteria; each run's choice is its criterion's least
+    reward_free = json.loads((smoke / "runs" / run.key() / "run.json").read_text())
+    assert reward_free["checkpoints"] == shared["checkpoints"] and len(shared["checkpoints"]) >= 2
+    for record, criterion in ((reward_free, "unpaired"), (shared, "target-return")):
+        best = min(shared["checkpoints"], key=lambda c: c["scores"][criterion])
+        assert record["selection"]["best_score"] == best["scores"][criterion] and record["selection"]["chosen"]["step"] == best["step"]
 
 
 def test_runs_that_differ_in_criterion_alone_share_a_fit_unless_scoring_draws_training_noise():
