@@ -63,7 +63,8 @@ nearest motor by rule, not because the models say it moves alike. With
 ``action_prior.open_motors: discover`` each open motor's copies (every motor of the limb
 it copies from, either sign; :func:`open_candidates`) are discovered, the rest kept as
 derived. The swimmer's extra tip joint is such a motor: which copy transfers best
-changes from seed to seed (results/README.md).
+changes from seed to seed, and over 5 seeds the discovered copy transfers as well as the
+hand-written table and better than the derived one (results/README.md).
 """
 
 from __future__ import annotations
