@@ -152,8 +152,10 @@ def _identity(full: TransferConfig) -> dict[str, Any]:
 
 
 def _prior_identity(prior: dict[str, Any]) -> dict[str, Any]:
-    """An action prior as it identifies a run: ``open_motors`` left out at its default (the runs made before it existed)."""
-    return {k: v for k, v in prior.items() if not (k == "open_motors" and v == "nearest")}
+    """An action prior as it identifies a run: ``open_motors`` left out where it plays no part (a given table) or copies
+    the nearest motor (the runs made before it existed)."""
+    given = bool(prior.get("source_to_target") or prior.get("target_to_source"))
+    return {k: v for k, v in prior.items() if not (k == "open_motors" and (given or v == "nearest"))}
 
 
 @dataclass

@@ -444,7 +444,7 @@ class EvalConfig:
 
 
 #: what a derived pairing does with the motors its models leave open (:attr:`ActionPriorConfig.open_motors`)
-OPEN_MOTORS = ("nearest", "discover")
+OPEN_MOTORS = ("auto", "nearest", "discover")
 
 
 @dataclass
@@ -469,14 +469,17 @@ class ActionPriorConfig:
     ``"discover"`` fits every copy of them, either sign, as members of one batched fit per
     seed and keeps the one the closed-loop effect error picks
     (:func:`morphtransfer.pairing.open_candidates`; needs the source policy, and at most
-    ``OPEN_CANDIDATE_LIMIT`` candidates).
+    ``OPEN_CANDIDATE_LIMIT`` candidates); ``"auto"`` discovers where a source policy is
+    given and the candidates are at most ``AUTO_DISCOVER_LIMIT`` (a batched fit of 4
+    members costs about two fits), else copies the nearest. It plays no part where the
+    table is given.
     """
 
     source_to_target: list[int] = field(default_factory=list)
     target_to_source: list[int] = field(default_factory=list)
     source_to_target_signs: list[int] = field(default_factory=list)
     target_to_source_signs: list[int] = field(default_factory=list)
-    open_motors: str = "nearest"
+    open_motors: str = "auto"
 
     def __post_init__(self) -> None:
         _check_choice("action_prior.open_motors", self.open_motors, OPEN_MOTORS)
@@ -490,7 +493,7 @@ class ActionPriorConfig:
                 raise ValueError(f"action_prior.{name}_signs: each entry is 1, -1 or 0 (no counterpart), got {signs}")
         if bool(self.source_to_target) != bool(self.target_to_source):
             raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")
-        if self.open_motors != "nearest" and self.given:
+        if self.open_motors == "discover" and self.given:
             raise ValueError(f"action_prior.open_motors={self.open_motors!r} applies to a pairing derived from the robots' models; "
                              "this config gives the table itself")
 

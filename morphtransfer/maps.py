@@ -508,15 +508,14 @@ def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], ta
                         progress: bool = True, device: str = "cpu") -> list[tuple[TransferConfig, dict[str, Any], Fitted | None]]:
     """Each config with the action prior its method needs, how it was found, and the config's fit if finding it made one.
 
-    Given in the config; else derived once from the robots' MuJoCo models (with
-    ``action_prior.open_motors: discover``, the motors the models leave open then
-    discovered per config); else, with a source ``policy``, discovered per config
+    Given in the config; else derived once from the robots' MuJoCo models (the motors the
+    models leave open then discovered per config, as ``action_prior.open_motors`` says); else, with a source ``policy``, discovered per config
     (:func:`morphtransfer.pairing.discover_action_prior`), which fits every candidate
     pairing with the config's seed and domains: the chosen one's fit is that of the config itself.
     """
     if not get_method(configs[0].method).needs_action_prior:
         return [(c, {}, None) for c in configs]
-    from morphtransfer.pairing import discover_action_prior, open_candidates
+    from morphtransfer.pairing import AUTO_DISCOVER_LIMIT, discover_action_prior, open_candidate_count, open_candidates
 
     derived: Any = False  # the models' pairing, read once: the same for every seed (None: the robots have no models)
     out = []
@@ -528,12 +527,20 @@ def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], ta
             derived = _model_pairing(c, source, target, policy)
         candidates = None
         if derived is not None:
-            if c.action_prior.open_motors == "nearest" or not derived.open_motors:
-                out.append((dataclasses.replace(c, action_prior=derived.prior), derived.as_dict(), None))
-                continue
-            if policy is None:
+            mode, count = c.action_prior.open_motors, open_candidate_count(derived)
+            if mode == "discover" and policy is None:
                 raise ValueError("action_prior.open_motors='discover' fits a candidate for each copy of the open target motors "
                                  f"{derived.open_motors} and picks one by rollouts of the source policy: give fit(policy=...)")
+            keep = (not derived.open_motors or mode == "nearest"
+                    or (mode == "auto" and (policy is None or count > AUTO_DISCOVER_LIMIT)))
+            if keep:
+                how = derived.as_dict()
+                if derived.open_motors and mode == "auto":
+                    why = "no source policy to discover them with" if policy is None else \
+                        f"{count} candidates, over auto's {AUTO_DISCOVER_LIMIT} (action_prior.open_motors: discover fits them)"
+                    how["open_motors"] = f"{derived.open_motors} copy the nearest motor: {why}"
+                out.append((dataclasses.replace(c, action_prior=derived.prior), how, None))
+                continue
             candidates = open_candidates(derived)
         found, members = discover_action_prior(source, target, policy, config=c, candidates=candidates, progress=progress,
                                                device=device)
@@ -541,7 +548,7 @@ def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], ta
         if derived is not None:
             how = {**how, "found_by": f"derived from the MuJoCo models, open motors {derived.open_motors} discovered: "
                                       + how["found_by"], "report": derived.as_dict()["report"]}
-        config = dataclasses.replace(c, action_prior=dataclasses.replace(found.prior, open_motors="nearest"))
+        config = dataclasses.replace(c, action_prior=found.prior)
         fitted = members[found.chosen]
         out.append((config, how, fitted if fitted[0].config == config else None))  # reused where it is the same run
     return out

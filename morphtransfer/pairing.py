@@ -62,7 +62,9 @@ the paired joints of its chain, or in a limb with no partner of its own, copies 
 nearest motor by rule, not because the models say it moves alike. With
 ``action_prior.open_motors: discover`` each open motor's copies (every motor of the limb
 it copies from, either sign; :func:`open_candidates`) are discovered, the rest kept as
-derived. The swimmer's extra tip joint is such a motor: which copy transfers best
+derived; the default ``auto`` does so where the source policy is given and there are at
+most :data:`AUTO_DISCOVER_LIMIT` candidates (the swimmer's 4, not the ant's 16 or the
+cheetah's 216). The swimmer's extra tip joint is such a motor: which copy transfers best
 changes from seed to seed, and over 5 seeds the discovered copy transfers as well as the
 hand-written table and better than the derived one (results/README.md).
 """
@@ -85,6 +87,7 @@ DEPTH_WEIGHT = 10.0  #: a hip never pairs with an ankle while any hip is free
 GAP_COST = 0.5  #: leaving a motor out of a chain's alignment: a pair is kept when 1 - |cos(axes)| is below twice this
 POSITION_TIE = 1e-3  #: weight of the anchors' distance (m) in the chain alignment: breaks ties of parallel axes
 OPEN_CANDIDATE_LIMIT = 16  #: most candidate pairings :func:`open_candidates` gives (each a member of one batched fit)
+AUTO_DISCOVER_LIMIT = 4  #: ``action_prior.open_motors: auto`` discovers the open motors up to this many candidates
 _MAX_EXACT = 12  # exact assignment up to this many items (bitmask DP); greedy above
 
 
@@ -517,6 +520,11 @@ def candidate_pairings(source_dim: int, target_dim: int, limit: int = 64) -> lis
     return out
 
 
+def open_candidate_count(derived: DerivedPairing) -> int:
+    """How many candidates :func:`open_candidates` gives: 2 x the options of each open motor, multiplied (1: none open)."""
+    return math.prod(2 * len(m.open_to) for m in derived.target_matches if m.open)
+
+
 def open_candidates(derived: DerivedPairing, limit: int = OPEN_CANDIDATE_LIMIT) -> list[ActionPriorConfig]:
     """The derived pairing with each open target motor (:attr:`Match.open_to`) copying each of its options, either sign.
 
@@ -528,7 +536,7 @@ def open_candidates(derived: DerivedPairing, limit: int = OPEN_CANDIDATE_LIMIT) 
     open_matches = [m for m in derived.target_matches if m.open]
     if not open_matches:
         return []
-    count = math.prod(2 * len(m.open_to) for m in open_matches)
+    count = open_candidate_count(derived)
     if count > limit:
         raise ValueError(f"{len(open_matches)} open target motors ({[m.motor.index for m in open_matches]}) give {count} candidate "
                          f"pairings, over the limit of {limit}: give action_prior, or action_prior.open_motors: nearest")
@@ -623,4 +631,4 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
 
 
 __all__ = ["DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
-           "derive_action_prior", "discover_action_prior", "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidates"]
+           "derive_action_prior", "discover_action_prior", "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidate_count", "open_candidates"]

@@ -162,14 +162,17 @@ def test_a_bench_that_changes_a_setting_is_a_new_run():
     assert not base & {r.key() for r in changed.runs()}
 
 
-def test_open_motors_at_its_default_keeps_the_runs_made_before_it_and_discover_is_a_new_run():
-    spec = load_bench(SMOKE)
-    no_table = [*spec.set, *(f"action_prior.{k}=[]" for k in ("source_to_target", "target_to_source", "source_to_target_signs",
-                                                                "target_to_source_signs"))]
-    keys = {o: {r.key() for r in BenchSpec(**{**spec.__dict__, "set": [*no_table, *o]}).runs()}
-            for o in ((), ("action_prior.open_motors=nearest",), ("action_prior.open_motors=discover",))}
-    assert keys[()] == keys[("action_prior.open_motors=nearest",)]
-    assert not keys[()] & keys[("action_prior.open_motors=discover",)]
+def test_open_motors_plays_no_part_in_a_runs_key_where_the_table_is_given():
+    spec = load_bench(SMOKE)  # the synthetic pair's config gives its table
+
+    def keys(*overrides: str) -> set[str]:
+        return {r.key() for r in BenchSpec(**{**spec.__dict__, "set": [*spec.set, *overrides]}).runs()}
+
+    assert keys() == keys("action_prior.open_motors=nearest") == keys("action_prior.open_motors=auto")
+    no_table = [f"action_prior.{k}=[]" for k in ("source_to_target", "target_to_source", "source_to_target_signs", "target_to_source_signs")]
+    derived = {mode: keys(*no_table, f"action_prior.open_motors={mode}") for mode in ("nearest", "auto", "discover")}
+    assert keys(*no_table) == derived["auto"]  # the default
+    assert not (derived["nearest"] & derived["auto"]) and not (derived["auto"] & derived["discover"]) and not keys() & derived["nearest"]
 
 
 def test_auto_effect_loss_and_the_value_it_gives_are_one_run():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium as gym
 import mujoco
 import numpy as np
@@ -76,6 +78,7 @@ def test_open_motors_is_a_choice_for_derived_pairings_only():
         ActionPriorConfig(open_motors="sometimes")
     with pytest.raises(ValueError, match="applies to a pairing derived from the robots' models"):
         ActionPriorConfig([0, 1, 0], [0, 1], open_motors="discover")
+    assert ActionPriorConfig([0, 1, 0], [0, 1]).open_motors == "auto"  # the default, which a given table leaves unused
 
 
 def test_the_chain_alignment_keeps_the_order_and_leaves_out_what_has_no_counterpart():
@@ -148,24 +151,26 @@ SMALL_FIT = ["method=ecc-prior", "data.episodes=2", "data.max_episode_steps=50",
 def test_a_fit_without_a_table_derives_it_and_says_so():
     maps, report = fit(*PAIRS["swimmer-4link"], config=load_transfer_config(None, overrides=SMALL_FIT), progress=False)
     assert report.action_prior["found_by"].startswith("derived from the MuJoCo models")
+    assert report.action_prior["open_motors"] == "[2] copy the nearest motor: no source policy to discover them with"
     assert maps.config.action_prior.source_to_target == [0, 1, 1]  # saved with the maps: the checkpoint says what was used
     given = load_transfer_config("swimmer-4link", overrides=SMALL_FIT)
     maps, report = fit(*PAIRS["swimmer-4link"], config=given, progress=False)
     assert report.action_prior == {"found_by": "given in the config"} and maps.config.action_prior.source_to_target == [0, 1, 0]
 
 
-def test_a_fit_with_open_motors_discover_fits_each_copy_of_the_swimmers_open_joint_and_keeps_the_closed_loop_pick():
-    """The wiring on small data, one fit per seed (what the choice is worth: results/pairing/swimmer-4link-discovery-seed*.json)."""
+def test_by_default_a_fit_given_the_policy_discovers_the_swimmers_open_joint_per_seed_and_keeps_the_closed_loop_pick():
+    """The wiring on small data (what the choice is worth: results/pairing/swimmer-4link-discovery-seed*.json)."""
     import functools
 
     from morphtransfer.maps import fit_seeds
     from morphtransfer.zoo import load_policy
 
-    config = load_transfer_config(None, overrides=[*SMALL_FIT, "action_prior.open_motors=discover"])
+    config = load_transfer_config(None, overrides=SMALL_FIT)
     source, target_id = PAIRS["swimmer-4link"]
     target = functools.partial(gym.make, target_id, max_episode_steps=50)  # short scoring rollouts
     with pytest.raises(ValueError, match=r"open target motors \[2\].*give fit\(policy=\.\.\.\)"):
-        fit(source, target, config=config, progress=False)
+        fit(source, target, config=dataclasses.replace(config, action_prior=ActionPriorConfig(open_motors="discover")),
+            progress=False)
     policy = load_policy(source)
     fitted = fit_seeds(source, target, config=config, seeds=[0, 1], policy=policy, progress=False)
     for maps, report in fitted:
@@ -173,9 +178,30 @@ def test_a_fit_with_open_motors_discover_fits_each_copy_of_the_swimmers_open_joi
         assert found["found_by"].startswith("derived from the MuJoCo models, open motors [2] discovered")
         assert found["candidates"] == 4 and found["scores"][found["chosen"]] == min(found["scores"])
         chosen = open_candidates(derived("swimmer-4link"))[found["chosen"]]
-        assert maps.config.action_prior == chosen  # saved with the maps as the table it is (open_motors back to "nearest")
+        assert maps.config.action_prior == chosen  # saved with the maps as the table it is
         assert any("open: could copy [0, 1]" in line for line in found["report"])
     assert fitted[0][1].action_prior["scores"] != fitted[1][1].action_prior["scores"]  # each seed's own discovery
+    nearest = dataclasses.replace(config, action_prior=ActionPriorConfig(open_motors="nearest"))
+    maps, report = fit(source, target, config=nearest, policy=policy, progress=False)
+    assert maps.config.action_prior.source_to_target == [0, 1, 1] and "scores" not in report.action_prior
+
+
+def test_auto_copies_the_nearest_where_discovery_would_need_too_many_members():
+    maps, report = fit(*PAIRS["halfcheetah-3leg"], config=load_transfer_config(None, overrides=SMALL_FIT),
+                       policy=_ZeroPolicy(6), progress=False)
+    assert maps.config.action_prior.source_to_target == load_transfer_config("halfcheetah-3leg").action_prior.source_to_target
+    assert report.action_prior["open_motors"] == ("[3, 4, 5] copy the nearest motor: 216 candidates, over auto's 4 "
+                                                  "(action_prior.open_motors: discover fits them)")
+
+
+class _ZeroPolicy:
+    """A source policy that is never run (auto decides before any rollout)."""
+
+    def __init__(self, dim: int) -> None:
+        self.dim = dim
+
+    def predict(self, obs, deterministic=True):
+        return np.zeros((*np.shape(obs)[:-1], self.dim), np.float32), None
 
 
 def test_robots_that_are_not_mujoco_models_need_a_table():
