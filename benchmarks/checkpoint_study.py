@@ -17,6 +17,13 @@ else) recorded at every checkpoint beside it. For each score it reports:
 
 The recorded returns are 3-episode estimates on episodes the evaluation never uses; the
 evaluated return of the realism pick is the run's own 10-episode evaluation.
+
+    python benchmarks/checkpoint_study.py --bench results/bench/table3 [--json OUT.json] > OUT.md
+
+reads a bench's runs instead (``morphtransfer bench`` with both criteria records every
+checkpoint's held-out score and target return, ``checkpoints`` in each ``run.json``):
+one study per pair, method and variant, over the runs that recorded them; the evaluated
+return is then that of the ``unpaired`` pick.
 """
 
 from __future__ import annotations
@@ -53,18 +60,44 @@ def load_seeds(folder: Path) -> list[dict]:
     return seeds
 
 
+def load_bench_seeds(folder: Path) -> list[dict]:
+    """Each fit of a bench that recorded its checkpoints (its reward-free run's record), as :func:`load_seeds` gives them."""
+    baselines = {}  # per pair: the source policy in the source, random actions in the target (per-episode returns)
+    for path in sorted((folder / "baselines").glob("*.json")):
+        b = json.loads(path.read_text())
+        baselines[b["pair"]] = b
+    seeds = []
+    for path in sorted((folder / "runs").glob("*/run.json")):
+        r = json.loads(path.read_text())
+        run, checkpoints = r["run"], r.get("checkpoints", [])
+        if run["criterion"] != "unpaired" or not checkpoints or "target-return" not in checkpoints[0]["scores"]:
+            continue
+        base = baselines[run["pair"]]
+        seeds.append({"pair": " / ".join([run["pair"], run["method"], *([run["variant"]] if run["variant"] else [])]),
+                      "seed": run["seed"], "folder": str(path.parent), "evaluated_return": float(np.mean(r["returns"])),
+                      "criterion": "unpaired", "fit_seconds": r.get("fit_seconds"),
+                      "oracle": float(np.mean(base["oracle"])), "random": float(np.mean(base["random"])),
+                      "steps": [c["step"] for c in checkpoints], "returns": [-c["scores"]["target-return"] for c in checkpoints],
+                      "unpaired": [c["scores"]["unpaired"] for c in checkpoints]})
+    if not seeds:
+        raise SystemExit(f"{folder}: no reward-free runs with recorded checkpoints (a bench with both criteria records them)")
+    return sorted(seeds, key=lambda s: (s["pair"], s["seed"]))
+
+
 def by_pair(seeds: list[dict]) -> list[list[dict]]:
     """The seeds of each pair, pairs in name order."""
     return [[s for s in seeds if s["pair"] == pair] for pair in sorted({s["pair"] for s in seeds})]
 
 
 def study(seeds: list[dict]) -> dict:
-    per_seed, pooled = [], {name: ([], []) for name in SCORES}
+    names = [name for name in SCORES if all(name in s for s in seeds)]  # the scores every seed recorded
+    chosen_by = seeds[0]["criterion"]  # the criterion the runs' maps were chosen by: its pick's evaluated return is known
+    per_seed, pooled = [], {name: ([], []) for name in names}
     for s in seeds:
         returns = np.asarray(s["returns"])
         row = {"seed": s["seed"], "checkpoints": len(returns), "best_recorded": float(returns.max()),
                "last_recorded": float(returns[-1]), "evaluated_return": s["evaluated_return"]}
-        for name in SCORES:
+        for name in names:
             scores = np.asarray(s[name])
             pick = int(np.argmin(scores))
             row[name] = {"spearman": spearman(list(scores), list(returns)), "picked_step": s["steps"][pick],
@@ -75,51 +108,53 @@ def study(seeds: list[dict]) -> dict:
         per_seed.append(row)
     evaluated = [s["evaluated_return"] for s in seeds]
     ensemble = {}
-    for name in SCORES:
+    for name in names:
         k = int(np.argmin([row[name]["best_score"] for row in per_seed]))
         ensemble[name] = {"picked_seed": per_seed[k]["seed"], "picked_recorded": per_seed[k][name]["picked_recorded"]}
-        if name == "realism":  # the runs were chosen by realism: the pick's evaluated return is known
+        if name == chosen_by:
             ensemble[name]["picked_evaluated"] = per_seed[k]["evaluated_return"]
-    return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "per_seed": per_seed,
-            "pooled_spearman": {name: spearman(*pooled[name]) for name in SCORES},
-            "mean_spearman_within_seeds": {name: float(np.mean([r[name]["spearman"] for r in per_seed])) for name in SCORES},
+    return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "scores": names,
+            "chosen_by": chosen_by, "per_seed": per_seed,
+            "pooled_spearman": {name: spearman(*pooled[name]) for name in names},
+            "mean_spearman_within_seeds": {name: float(np.mean([r[name]["spearman"] for r in per_seed])) for name in names},
             "evaluated_mean": float(np.mean(evaluated)), "evaluated_std": float(np.std(evaluated)),
             "evaluated_best": float(max(evaluated)), "ensemble": ensemble,
             "fit_seconds": [s["fit_seconds"] for s in seeds]}
 
 
 def markdown(result: dict) -> str:
-    o, r = result["oracle"], result["random"]
+    o, r, names, chosen_by = result["oracle"], result["random"], result["scores"], result["chosen_by"]
     lines = [f"### {result['pair']} (oracle {o:.1f}, random actions {r:.1f})", "",
-             "| seed | checkpoints | best recorded | last | realism: Spearman / picks step / its return | "
-             "unpaired: Spearman / picks step / its return | evaluated (realism pick, 10 episodes) |",
-             "|---|---|---|---|---|---|---|"]
+             "| seed | checkpoints | best recorded | last | " + " | ".join(f"{n}: Spearman / picks step / its return" for n in names)
+             + f" | evaluated ({chosen_by} pick, 10 episodes) |", "|---|---|---|---|" + "---|" * len(names) + "---|"]
     for row in result["per_seed"]:
-        cells = [f"{row[n]['spearman']:+.2f} / {row[n]['picked_step']} / {row[n]['picked_recorded']:.1f}" for n in SCORES]
+        cells = [f"{row[n]['spearman']:+.2f} / {row[n]['picked_step']} / {row[n]['picked_recorded']:.1f}" for n in names]
         lines.append(f"| {row['seed']} | {row['checkpoints']} | {row['best_recorded']:.1f} | {row['last_recorded']:.1f} | "
-                     f"{cells[0]} | {cells[1]} | {row['evaluated_return']:.1f} |")
-    p, w = result["pooled_spearman"], result["mean_spearman_within_seeds"]
-    e = result["ensemble"]
-    lines += ["", f"Spearman with the recorded return, all checkpoints of all seeds together: realism {p['realism']:+.2f}, "
-              f"unpaired {p['unpaired']:+.2f}; mean within a seed: realism {w['realism']:+.2f}, unpaired {w['unpaired']:+.2f}.",
-              f"Evaluated over seeds (realism selection): {result['evaluated_mean']:.1f} ± {result['evaluated_std']:.1f}, "
+                     + " | ".join(cells) + f" | {row['evaluated_return']:.1f} |")
+    p, w, e = result["pooled_spearman"], result["mean_spearman_within_seeds"], result["ensemble"]
+    picks = [f"{n} picks seed {e[n]['picked_seed']} (" + (f"evaluated {e[n]['picked_evaluated']:.1f}" if "picked_evaluated" in e[n]
+             else f"recorded {e[n]['picked_recorded']:.1f}") + ")" for n in names]
+    lines += ["", "Spearman with the recorded return, all checkpoints of all seeds together: "
+              + ", ".join(f"{n} {p[n]:+.2f}" for n in names) + "; mean within a seed: " + ", ".join(f"{n} {w[n]:+.2f}" for n in names) + ".",
+              f"Evaluated over seeds ({chosen_by} selection): {result['evaluated_mean']:.1f} ± {result['evaluated_std']:.1f}, "
               f"best seed {result['evaluated_best']:.1f}; share of the random-to-oracle gap "
               f"{(result['evaluated_mean'] - r) / (o - r):.0%}.",
-              f"Seeds as an ensemble: realism picks seed {e['realism']['picked_seed']} (evaluated "
-              f"{e['realism']['picked_evaluated']:.1f}), unpaired picks seed {e['unpaired']['picked_seed']} "
-              f"(recorded {e['unpaired']['picked_recorded']:.1f}).", ""]
+              "Seeds as an ensemble: " + ", ".join(picks) + ".", ""]
     return "\n".join(lines)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("folders", nargs="+", type=Path, help="folders of PAIR-seedS/ run folders (one pair or several)")
+    parser.add_argument("folders", nargs="+", type=Path, help="folders of PAIR-seedS/ run folders (one pair or several), or "
+                                                                 "with --bench a bench's --out folder")
+    parser.add_argument("--bench", action="store_true", help="the folders are benches' output folders (runs/*/run.json)")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     args = parser.parse_args()
-    results = [study(seeds) for f in args.folders for seeds in by_pair(load_seeds(f))]
+    load = load_bench_seeds if args.bench else load_seeds
+    results = [study(seeds) for f in args.folders for seeds in by_pair(load(f))]
     for result in results:
         print(markdown(result))
-    print("command: python benchmarks/checkpoint_study.py " + " ".join(map(str, args.folders)))
+    print("command: python benchmarks/checkpoint_study.py " + ("--bench " if args.bench else "") + " ".join(map(str, args.folders)))
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
 
