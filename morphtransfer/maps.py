@@ -509,13 +509,15 @@ def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], ta
     """Each config with the action prior its method needs, how it was found, and the config's fit if finding it made one.
 
     Given in the config; else derived once from the robots' MuJoCo models (the motors the
-    models leave open then discovered per config, as ``action_prior.open_motors`` says); else, with a source ``policy``, discovered per config
-    (:func:`morphtransfer.pairing.discover_action_prior`), which fits every candidate
-    pairing with the config's seed and domains: the chosen one's fit is that of the config itself.
+    models leave open then discovered per config, as ``action_prior.open_motors`` says);
+    else, with a source ``policy``, discovered per config
+    (:func:`morphtransfer.pairing.discover_action_prior`). Discovery fits every candidate
+    pairing with the config's seed and domains: the chosen one's fit is that of the config
+    itself.
     """
     if not get_method(configs[0].method).needs_action_prior:
         return [(c, {}, None) for c in configs]
-    from morphtransfer.pairing import AUTO_DISCOVER_LIMIT, discover_action_prior, open_candidate_count, open_candidates
+    from morphtransfer.pairing import discover_action_prior, open_candidates
 
     derived: Any = False  # the models' pairing, read once: the same for every seed (None: the robots have no models)
     out = []
@@ -527,18 +529,9 @@ def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], ta
             derived = _model_pairing(c, source, target, policy)
         candidates = None
         if derived is not None:
-            mode, count = c.action_prior.open_motors, open_candidate_count(derived)
-            if mode == "discover" and policy is None:
-                raise ValueError("action_prior.open_motors='discover' fits a candidate for each copy of the open target motors "
-                                 f"{derived.open_motors} and picks one by rollouts of the source policy: give fit(policy=...)")
-            keep = (not derived.open_motors or mode == "nearest"
-                    or (mode == "auto" and (policy is None or count > AUTO_DISCOVER_LIMIT)))
-            if keep:
-                how = derived.as_dict()
-                if derived.open_motors and mode == "auto":
-                    why = "no source policy to discover them with" if policy is None else \
-                        f"{count} candidates, over auto's {AUTO_DISCOVER_LIMIT} (action_prior.open_motors: discover fits them)"
-                    how["open_motors"] = f"{derived.open_motors} copy the nearest motor: {why}"
+            kept = _why_open_motors_copy_the_nearest(c.action_prior.open_motors, derived, policy)
+            if kept is not None:
+                how = {**derived.as_dict(), **({"open_motors": kept} if derived.open_motors else {})}
                 out.append((dataclasses.replace(c, action_prior=derived.prior), how, None))
                 continue
             candidates = open_candidates(derived)
@@ -552,6 +545,27 @@ def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], ta
         fitted = members[found.chosen]
         out.append((config, how, fitted if fitted[0].config == config else None))  # reused where it is the same run
     return out
+
+
+def _why_open_motors_copy_the_nearest(mode: str, derived: Any, policy: Any) -> str | None:
+    """Why the motors a derived pairing leaves open copy the nearest motor (``None``: they are to be discovered)."""
+    from morphtransfer.pairing import AUTO_DISCOVER_LIMIT, open_candidate_count
+
+    if not derived.open_motors:
+        return "none open"
+    if mode == "discover" and policy is None:
+        raise ValueError("action_prior.open_motors='discover' fits a candidate for each copy of the open target motors "
+                         f"{derived.open_motors} and picks one by rollouts of the source policy: give fit(policy=...)")
+    count = open_candidate_count(derived)
+    if mode == "nearest":
+        why = "action_prior.open_motors: nearest"
+    elif mode == "auto" and policy is None:
+        why = "no source policy to discover them with"
+    elif mode == "auto" and count > AUTO_DISCOVER_LIMIT:
+        why = f"{count} candidates, over auto's {AUTO_DISCOVER_LIMIT} (action_prior.open_motors: discover fits them)"
+    else:
+        return None
+    return f"{derived.open_motors} copy the nearest motor: {why}"
 
 
 def _model_pairing(config: TransferConfig, source: Domain, target: Domain, policy: Any = None) -> Any:
