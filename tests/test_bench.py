@@ -370,3 +370,36 @@ def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
     (tmp_path / "swimmer-4link-seed1" / "results.json").write_text(json.dumps({"pair": "swimmer-4link", "checkpoints": []}))
     with pytest.raises(SystemExit, match="no checkpoints"):
         load_seeds(tmp_path)
+
+
+def test_the_checkpoint_study_reads_a_benchs_recorded_checkpoints(tmp_path):
+    """checkpoint_study --bench: each fit's reward-free run, its checkpoints, grouped by pair, method and variant."""
+    import json
+    import sys
+
+    sys.path.insert(0, str(SMOKE.parent))
+    from checkpoint_study import by_pair, load_bench_seeds, study
+
+    (tmp_path / "baselines").mkdir()
+    (tmp_path / "baselines" / "p-0.json").write_text(json.dumps({"pair": "p", "oracle": [90.0, 110.0], "random": [-10.0, 10.0]}))
+
+    def run(key: str, seed: int, criterion: str, returns: list[float], checkpoints: list[tuple[float, float]] | None) -> None:
+        record = {"run": {"pair": "p", "method": "dcc", "seed": seed, "criterion": criterion, "variant": "data.episodes=5"},
+                  "returns": returns, "fit_seconds": 1.0}
+        if checkpoints is not None:
+            record["checkpoints"] = [{"step": 10 * (i + 1), "where": "w", "scores": {"unpaired": u, "target-return": -g}}
+                                     for i, (u, g) in enumerate(checkpoints)]
+        (tmp_path / "runs" / key).mkdir(parents=True)
+        (tmp_path / "runs" / key / "run.json").write_text(json.dumps(record))
+
+    recorded = [(0.5, 1.0), (0.3, 3.0), (0.4, 2.0)]  # the held-out score ranks the returns exactly
+    run("a", 0, "unpaired", [30.0, 32.0], recorded)
+    run("b", 0, "target-return", [40.0, 40.0], recorded)  # the same fit's other criterion: not a second seed
+    run("c", 1, "unpaired", [5.0], None)  # made before checkpoints were recorded
+    [seeds] = by_pair(load_bench_seeds(tmp_path))
+    assert [s["seed"] for s in seeds] == [0] and seeds[0]["pair"] == "p / dcc / data.episodes=5"
+    result = study(seeds)
+    assert result["scores"] == ["unpaired"] and result["oracle"] == 100.0 and result["random"] == 0.0
+    row = result["per_seed"][0]
+    assert row["unpaired"]["spearman"] == pytest.approx(-1.0) and row["unpaired"]["picked_step"] == 20
+    assert row["evaluated_return"] == 31.0 and result["ensemble"]["unpaired"]["picked_evaluated"] == 31.0
