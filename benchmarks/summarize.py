@@ -119,6 +119,28 @@ def synthetic_table() -> list[str]:
     return out
 
 
+def dcc_minutes_table() -> list[str]:
+    """The cheetah's transfer in minutes (``results/dcc-minutes/<pair>-seed<S>/results.json``), per seed and over seeds."""
+    runs = {}
+    for f in sorted((RESULTS / "dcc-minutes").glob("*-seed*/results.json")):
+        r = json.loads(f.read_text())
+        runs[(r["pair"], r["seed"])] = r
+    if not runs:
+        return ["(no runs)"]
+    out = ["| pair | seed | transferred return (episodes) | share of the oracle | share of the random-to-oracle gap | fit |",
+           "|---|---|---|---|---|---|"]
+    for (pair, seed), r in sorted(runs.items()):
+        t, o = r["transfer"], r["oracle_in_source"]["return_mean"]
+        out.append(f"| {pair} | {seed} | {t['return_mean']:.1f} ({len(t['returns'])}) | {t['return_mean'] / o:.0%} | "
+                   f"{r['share_of_random_to_oracle_gap']:.0%} | {r['fit_seconds']:.0f} s |")
+    for pair in sorted({p for p, _ in runs}):
+        xs = [r["transfer"]["return_mean"] for (p, _), r in sorted(runs.items()) if p == pair]
+        o = next(r["oracle_in_source"]["return_mean"] for (p, _), r in runs.items() if p == pair)
+        out.append(f"| {pair} | over {len(xs)} seeds | {statistics.mean(xs):.1f} ± {statistics.stdev(xs):.1f} | "
+                   f"{statistics.mean(xs) / o:.0%} | | |")
+    return out
+
+
 def batched_table() -> list[str]:
     """The batched K-seed runs (``results/batched/*``): per seed and over seeds, with the action prior each used."""
     out = ["| run | pair | action prior | per-seed mean returns | mean ± std over seeds | evaluation envs | fit time |",
@@ -358,9 +380,10 @@ def table3_table() -> list[str]:
     return rows
 
 
-TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
+TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": dcc_minutes_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
           **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC}}
-FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md"]
+FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md",
+         RESULTS / "dcc-minutes" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 
 
