@@ -78,7 +78,7 @@ def test_help_names_every_method(command, capsys):
 
 
 @pytest.mark.parametrize("pair", ["pointmass-linear", "halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
-@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code"])
+@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code", "dcc-minutes"])
 def test_presets_load_on_every_pair(pair, preset):
     from morphtransfer import load_transfer_config
 
@@ -86,6 +86,8 @@ def test_presets_load_on_every_pair(pair, preset):
     assert config != base and config.pair == base.pair  # the preset changes something, never the pair
     if preset == "public-code":
         assert config.method == "ecc-prior" and config.train.effect_loss == "l1" and config.action_prior.given
+    if preset == "dcc-minutes":  # the main job's recipe (results/dcc-minutes/)
+        assert config.method == "dcc" and config.data.episodes == 100 and config.train.iterations == 1
 
 
 def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):

@@ -1,0 +1,20 @@
+# A transfer in minutes on 2 CPU cores, the README's main job: DCC (the official DCC
+# code's recipe) on 100 random episodes a robot and one iteration of 7000 state-map steps
+# (the pair's joint table as the action maps) and 1000 action-map steps. On
+# halfcheetah-3leg, seeds 0-4: 1408.8 +- 376.6, every seed 15-28% of the oracle
+# (results/dcc-minutes/); the full-scale public-code ECC recipe: 609.8 +- 652.5.
+method: dcc
+data:
+  episodes: 100
+  workers: 2
+  holdout_fraction: 0.1
+inverse_dynamics:
+  steps: 1000
+train:
+  iterations: 1
+  phase1_steps: 7000
+  phase2_steps: 1000
+  log_every: 1000
+  select_every: 1000
+eval:
+  episodes: 5
