@@ -136,7 +136,7 @@ def dcc_minutes_table() -> list[str]:
     for pair in sorted({p for p, _ in runs}):
         xs = [r["transfer"]["return_mean"] for (p, _), r in sorted(runs.items()) if p == pair]
         o = next(r["oracle_in_source"]["return_mean"] for (p, _), r in runs.items() if p == pair)
-        out.append(f"| {pair} | over {len(xs)} seeds | {statistics.mean(xs):.1f} ± {statistics.stdev(xs):.1f} | "
+        out.append(f"| {pair} | over {len(xs)} seeds | {_mean_std(xs)} | "
                    f"{statistics.mean(xs) / o:.0%} | | |")
     return out
 
@@ -205,11 +205,8 @@ def swimmer_discovery_table() -> list[str]:
             cells.append(f"{labels[pick]}: {returns[pick]:.1f}")
         out.append(f"| {seed} | " + " / ".join(f"{x:.1f}" for x in returns) + f" | {labels[best]} | " + " | ".join(cells)
                    + f" | {r['seconds']:.0f} s |")
-    def over_seeds(xs: list[float]) -> str:
-        return f"{statistics.mean(xs):.1f} ± {statistics.stdev(xs):.1f}" if len(xs) > 1 else f"{xs[0]:.1f}"
-
-    fixed = [over_seeds([r["target_return_oracle"][i] for r in runs.values()]) for i in range(len(labels))]
-    summary = [f"{over_seeds(picked[n])} over {len(picked[n])} seeds, the best on {best_count[n]}" if picked[n] else "–"
+    fixed = [_mean_std([r["target_return_oracle"][i] for r in runs.values()]) for i in range(len(labels))]
+    summary = [f"{_mean_std(picked[n])} over {len(picked[n])} seeds, the best on {best_count[n]}" if picked[n] else "–"
                for n in scores]
     out.append("| mean ± std | " + " / ".join(fixed) + " | | " + " | ".join(summary) + " | |")
     return out
