@@ -529,9 +529,9 @@ def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], ta
             derived = _model_pairing(c, source, target, policy)
         candidates = None
         if derived is not None:
-            kept = _why_open_motors_copy_the_nearest(c.action_prior.open_motors, derived, policy)
+            kept = _why_open_motors_copy_the_nearest(c.action_prior.open_motors, derived, policy) if derived.open_motors else ""
             if kept is not None:
-                how = {**derived.as_dict(), **({"open_motors": kept} if derived.open_motors else {})}
+                how = {**derived.as_dict(), **({"open_motors": kept} if kept else {})}
                 out.append((dataclasses.replace(c, action_prior=derived.prior), how, None))
                 continue
             candidates = open_candidates(derived)
@@ -551,8 +551,6 @@ def _why_open_motors_copy_the_nearest(mode: str, derived: Any, policy: Any) -> s
     """Why the motors a derived pairing leaves open copy the nearest motor (``None``: they are to be discovered)."""
     from morphtransfer.pairing import AUTO_DISCOVER_LIMIT, open_candidate_count
 
-    if not derived.open_motors:
-        return "none open"
     if mode == "discover" and policy is None:
         raise ValueError("action_prior.open_motors='discover' fits a candidate for each copy of the open target motors "
                          f"{derived.open_motors} and picks one by rollouts of the source policy: give fit(policy=...)")
