@@ -391,7 +391,8 @@ class SelectionConfig:
     ``realism_drop`` lists source observation dims left out, such as the agent's
     coordinates, which drift with the distance travelled); ``"closed-loop"`` (no reward
     used: on the same rollouts, how differently the source's inverse model reads the
-    translated transitions T^inv_X(G(y_t), G(y_t+1)) from the actions a_t the policy chose,
+    translated transitions T^inv_X(G(y_t), G(y_t+1)) from the actions a_t the policy chose;
+    for a method with no inverse models, DCC's, its source forward model's error instead,
     :func:`morphtransfer.pairing.closed_loop_effect_error`); ``"target-return"`` (return
     of the transferred source policy in the target env: the public code's behaviour,
     an oracle that uses target rewards, reported as such); or ``"last"``.

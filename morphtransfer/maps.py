@@ -133,12 +133,16 @@ class TransferMaps:
         return (x * self.source_normalizer.std + self.source_normalizer.mean).astype(self.observation_space.dtype)
 
     def translate_action(self, source_obs: np.ndarray, source_action: np.ndarray, generator: torch.Generator | None = None) -> np.ndarray:
-        """u = H(x, a) inside the target's action box: H's mean, or a sample drawn with ``generator``."""
+        """u = H(x, a) inside the target's action box: H's mean, or a sample drawn with ``generator``; for a method whose
+        action maps are the joint table (``Method.table_actions``), the table's copy H0(a)."""
         x = (np.asarray(source_obs, dtype=np.float32) - self.source_normalizer.mean) / self.source_normalizer.std
         a = np.clip(np.asarray(source_action, dtype=np.float32), self.action_space.low, self.action_space.high)
         with torch.no_grad():
-            mean, std = self.model.H(_member_batch(x, self.device), _member_batch(a, self.device))
-            u = mean if generator is None else mean + std * torch.randn(mean.shape, generator=generator).to(mean.device)
+            if self.method.table_actions:
+                u = self.model.prior_target_action(_member_batch(a, self.device))
+            else:
+                mean, std = self.model.H(_member_batch(x, self.device), _member_batch(a, self.device))
+                u = mean if generator is None else mean + std * torch.randn(mean.shape, generator=generator).to(mean.device)
         u = u.cpu().numpy().reshape(x.shape[:-1] + (-1,))
         return np.clip(u, self.target_action_space.low, self.target_action_space.high).astype(self.target_action_space.dtype)
 

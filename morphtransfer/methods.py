@@ -399,6 +399,8 @@ class Method:
     action_discriminators: bool = False
     #: the effect loss that ``train.effect_loss: auto`` gives it: "kl" (the paper) or "l1" (the public code)
     effect_loss: str = "kl"
+    #: the action maps are the pair's joint table (``action_prior``) itself: u = H0(a); H and P are not trained
+    table_actions: bool = False
 
     def effect_loss_of(self, setting: str) -> str:
         """The effect loss a ``train.effect_loss`` setting gives this method: ``"auto"`` is its own."""
@@ -539,6 +541,25 @@ METHODS: dict[str, Method] = {
         forward_model=True,
         state_free_actions=True,
         action_discriminators=True,
+    ),
+    # DCC's first state-map phase alone, the joint table kept as the action maps: on halfcheetah-3leg the table beats the
+    # action maps DCC then learns on 6 of 8 seeds measured (results/dcc-minutes/). The networks are those of `dcc` (H, P,
+    # D_A, D_U built and never trained), so that a seed's G is the one dcc's first phase trains.
+    "dcc-table": Method(
+        "dcc-table",
+        "DCC's state map G learned against the pair's joint table (the source's frozen forward model, a discriminator on "
+        "source states), the table itself the action maps: no action-map phase",
+        (
+            Phase("state map (action prior)", ("dcc_adversarial_prior", "dynamics_cycle_prior"), "phase1_steps",
+                  adversarial=("source_states_prior",), trains=("state_maps",)),
+        ),
+        selection_terms=("dynamics_cycle_prior",),
+        needs_action_prior=True,
+        inverse_models=False,
+        forward_model=True,
+        state_free_actions=True,
+        action_discriminators=True,
+        table_actions=True,
     ),
     "random": Method(
         "random",

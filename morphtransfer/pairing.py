@@ -560,12 +560,16 @@ def _surjections(n: int, m: int):
 
 def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: int = 5, seed: int = 0,
                              num_envs: int = 1, make_env: Any = None) -> float:
-    """How differently the source's inverse model reads the transferred policy's transitions from the actions it chose.
+    """How differently the source's dynamics read the transferred policy's transitions from the actions it chose.
 
     The source policy acts in the target through ``maps`` (no reward is read); for each
     step, T^inv_X(G(y_t), G(y_t+1)) is compared with the action a_t the policy chose:
     the mean absolute difference as a share of the source action box (0: the target
-    does what the policy asked, as the source would have).
+    does what the policy asked, as the source would have). Maps of a method with no
+    inverse models but the source's forward model (DCC) are read by it instead: the mean
+    absolute difference between T_X(G(y_t), a_t) and G(y_t+1), in normalised source
+    states (0: the translated transition is the one the source would have made). Scores
+    of the two kinds are on different scales: compare them within a method.
     """
     import torch
 
@@ -590,10 +594,17 @@ def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: 
         raise ValueError("the transferred episodes were too short to read any transition")
     norm = maps.source_normalizer
     as_t = lambda v: torch.as_tensor((np.asarray(v, np.float32) - norm.mean) / norm.std)[None]  # noqa: E731
+    method = getattr(maps, "method", None)
     with torch.no_grad():
-        read, _ = maps.model.inv_X(as_t(x_t), as_t(x_next))
-    box = maps.action_space.high - maps.action_space.low
-    return float(np.mean(np.abs(read[0].numpy() - np.asarray(a_t)) / box))
+        if method is None or method.inverse_models:
+            read, _ = maps.model.inv_X(as_t(x_t), as_t(x_next))
+            box = maps.action_space.high - maps.action_space.low
+            return float(np.mean(np.abs(read[0].numpy() - np.asarray(a_t)) / box))
+        if maps.model.T_X is not None:  # the inverse models were never trained: the forward model reads the transitions
+            predicted = maps.model.T_X(as_t(x_t), torch.as_tensor(np.asarray(a_t, np.float32))[None])
+            return float(torch.mean(torch.abs(predicted - as_t(x_next))))
+    raise ValueError(f"maps of method {method.name!r} have neither trained inverse models nor a forward model of the source: "
+                     "the closed-loop effect error cannot read their transitions")
 
 
 def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = None, seed: int | None = None,

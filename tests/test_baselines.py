@@ -100,6 +100,53 @@ def test_dcc_phases_move_only_their_maps(data):
     assert not any(p.requires_grad for p in only_actions.T_X.parameters())  # pretrained, then frozen
 
 
+def test_dcc_table_is_dccs_first_phase_with_the_table_as_its_action_maps(data, tmp_path):
+    source, target = data
+    sets = ("train.iterations=1", "selection.criterion=last")
+    table, report = fit(source, target, config=tiny_config("method=dcc-table", *sets), progress=False)
+    dcc = fit(source, target, config=tiny_config("method=dcc", "train.phase2_steps=0", *sets), progress=False)[0]
+    # the same networks from the same seed, the same first phase: the same state map, and H, P untouched
+    assert _same(_params(table.model.G), _params(dcc.model.G))
+    assert {r["phase"] for r in report.history if "phase" in r} == {"state map (action prior)"}
+    x, a = source.obs[:16], source.actions[:16]
+    copied = table.model.prior_target_action(torch.as_tensor(a, dtype=torch.float32))
+    expected = np.clip(copied.numpy(), spaces(TARGET_ID)[1].low, spaces(TARGET_ID)[1].high)
+    assert np.allclose(table.translate_action(x, a), expected)  # u = H0(a), the table's copy, whatever the state
+    assert not np.allclose(dcc.translate_action(x, a), expected)  # dcc acts with its (here untrained) H
+    env = CrossDomainTransferWrapper(gym.make(TARGET_ID), table)
+    check_env(env, skip_render_check=True)
+    table.save(tmp_path / "m.pt")
+    assert np.array_equal(TransferMaps.load(tmp_path / "m.pt", gym.make(TARGET_ID)).translate_action(x, a), table.translate_action(x, a))
+
+
+def test_closed_loop_error_reads_dcc_maps_by_their_forward_model(data):
+    """DCC trains no inverse models: its closed-loop score is the source forward model's error on the translated
+    transitions, so it moves with T_X and not with the (untrained) inverse model; ECC's is the inverse model's."""
+    from morphtransfer.pairing import closed_loop_effect_error
+    from morphtransfer_envs.synthetic import PointMassController
+
+    source, target = data
+    policy, env = PointMassController(), gym.make(TARGET_ID)
+    score = lambda maps: closed_loop_effect_error(maps, env, policy, episodes=2, seed=5)  # noqa: E731
+    dcc = fit(source, target, config=tiny_config("method=dcc-table", "train.iterations=1"), progress=False)[0]
+    ecc = fit(source, target, config=tiny_config(), progress=False)[0]
+    before = {"dcc": score(dcc), "ecc": score(ecc)}
+    assert before["dcc"] == score(dcc)  # the same episodes, the same score
+    with torch.no_grad():
+        for maps in (dcc, ecc):
+            for p in maps.model.inv_X.parameters():
+                p.add_(0.5)
+    assert score(dcc) == before["dcc"] and score(ecc) != before["ecc"]
+    with torch.no_grad():
+        for p in dcc.model.T_X.parameters():
+            p.mul_(0.0)  # T_X(x, a) = 0: the error becomes the mean |G(y_t+1)| in normalised units
+    assert score(dcc) != before["dcc"]
+    inv_free = TransferMaps.build(tiny_config("method=cyclegan"), spaces(SOURCE_ID), spaces(TARGET_ID), source.normalizer,
+                                  target.normalizer)
+    with pytest.raises(ValueError, match="neither trained inverse models nor a forward model"):
+        score(inv_free)
+
+
 def test_dcc_pretrains_a_forward_model_that_predicts_the_source(data):
     source, _ = data
     maps, report = fit(source, data[1], config=tiny_config("method=dcc", "inverse_dynamics.steps=600"), progress=False)
