@@ -244,6 +244,17 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
     return members, seconds
 
 
+#: The reward-free criteria that score every seed's maps on rollouts from the same episode seeds, so that
+#: their scores rank the seeds of a ``--seeds`` run (the held-out losses differ in data from seed to seed).
+PICKING_CRITERIA = tuple(c for c in ROLLOUT_CRITERIA if c != "target-return")
+
+
+def _share_of_oracle(value: float, baselines: dict[str, Any]) -> float | None:
+    """``value`` as a share of the oracle's return (None where the oracle's return is not positive)."""
+    oracle = baselines["oracle_in_source"]["return_mean"]
+    return value / oracle if oracle > 0 else None
+
+
 def _baselines(pair: morphtransfer_envs.Pair, policy, config: TransferConfig) -> dict[str, Any]:
     """The source policy in its own robot (the oracle), random actions in the target and the target holding still."""
     from morphtransfer.evaluation import reference_returns
@@ -332,10 +343,13 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         shares = [s["share_of_random_to_oracle_gap"] for s in summaries]
         over = {"return_mean": statistics.mean(returns), "return_std": statistics.pstdev(returns),
                 "share_of_random_to_oracle_gap_mean": statistics.mean(shares)}
-        if config.selection.criterion == "realism":  # the same rollouts score every seed: one reward-free pick over them
-            k = min(range(len(summaries)), key=lambda i: summaries[i]["selection"]["best_realism"])
-            over["picked_by_realism"] = {"seed": summaries[k]["seed"], "best_realism": summaries[k]["selection"]["best_realism"],
-                                         "return_mean": returns[k], "share_of_random_to_oracle_gap": shares[k]}
+        criterion = config.selection.criterion
+        if criterion in PICKING_CRITERIA and all(s["selection"]["best_score"] is not None for s in summaries):
+            # the rollout scores run every seed's maps from the same episode seeds: one reward-free pick over them
+            k = min(range(len(summaries)), key=lambda i: summaries[i]["selection"]["best_score"])
+            over["picked"] = {"by": criterion, "seed": summaries[k]["seed"], "score": summaries[k]["selection"]["best_score"],
+                              "return_mean": returns[k], "share_of_random_to_oracle_gap": shares[k],
+                              "share_of_oracle": _share_of_oracle(returns[k], baselines)}
         _write_json(out / "results.json", {
             "pair": pair.name, "method": config.method, "seeds": seeds, "fit_seconds": round(fit_seconds, 1), **baselines,
             "per_seed": [{"seed": s["seed"], "return_mean": s["transfer"]["return_mean"], "return_std": s["transfer"]["return_std"],
@@ -346,10 +360,12 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         print(f"{pair.name} [{config.method}] seeds {args.seeds}: per seed " + " / ".join(f"{r:.1f}" for r in returns)
               + f"; over seeds {over['return_mean']:.1f} +- {over['return_std']:.1f} "
               f"({over['share_of_random_to_oracle_gap_mean']:.0%} of the random-to-oracle gap on average)")
-        if "picked_by_realism" in over:
-            pick = over["picked_by_realism"]
-            print(f"  the seed with the most realistic rollouts (no target reward read): seed {pick['seed']}, "
-                  f"return {pick['return_mean']:.1f} ({pick['share_of_random_to_oracle_gap']:.0%} of the gap)")
+        if "picked" in over:
+            pick = over["picked"]
+            oracle = "" if pick["share_of_oracle"] is None else f", {pick['share_of_oracle']:.0%} of the oracle"
+            print(f"  the seed the {pick['by']} score picks (no target reward read): seed {pick['seed']}, "
+                  f"return {pick['return_mean']:.1f} ({pick['share_of_random_to_oracle_gap']:.0%} of the gap{oracle}); "
+                  f"its maps: {out / ('seed' + str(pick['seed'])) / 'model.pt'}")
     return 0
 
 

@@ -78,7 +78,7 @@ def test_help_names_every_method(command, capsys):
 
 
 @pytest.mark.parametrize("pair", ["pointmass-linear", "halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
-@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code", "dcc-minutes"])
+@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code", "dcc-minutes", "dcc-table-minutes"])
 def test_presets_load_on_every_pair(pair, preset):
     from morphtransfer import load_transfer_config
 
@@ -88,6 +88,8 @@ def test_presets_load_on_every_pair(pair, preset):
         assert config.method == "ecc-prior" and config.train.effect_loss == "l1" and config.action_prior.given
     if preset == "dcc-minutes":  # the main job's recipe (results/dcc-minutes/)
         assert config.method == "dcc" and config.data.episodes == 100 and config.train.iterations == 1
+    if preset == "dcc-table-minutes":  # dcc-minutes' state map with the joint table kept as the action maps
+        assert config.method == "dcc-table" and config.data.episodes == 100 and config.selection.criterion == "last"
 
 
 def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):
@@ -108,8 +110,11 @@ def test_transfer_with_several_seeds_writes_each_seed_and_the_summary(tmp_path):
     assert summary["over_seeds"]["return_mean"] == pytest.approx(sum(returns) / 2)
     # realism scores every seed on the same rollouts: the summary names the seed it ranks first, with that seed's return
     realism = [r["selection"]["best_realism"] for r in summary["per_seed"]]
-    pick = summary["over_seeds"]["picked_by_realism"]
+    pick = summary["over_seeds"]["picked"]
+    assert pick["by"] == "realism" and pick["score"] == min(realism)
     assert pick["seed"] == realism.index(min(realism)) and pick["return_mean"] == returns[pick["seed"]]
+    oracle = summary["oracle_in_source"]["return_mean"]
+    assert pick["share_of_oracle"] == (pick["return_mean"] / oracle if oracle > 0 else None)
     for seed in (0, 1):
         own = json.loads((out / f"seed{seed}" / "results.json").read_text())
         assert own["seed"] == seed and own["seeds_fitted_together"] == 2 and (out / f"seed{seed}" / "data" / "source.npz").exists()
