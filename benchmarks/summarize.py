@@ -120,24 +120,25 @@ def synthetic_table() -> list[str]:
 
 
 def dcc_minutes_table() -> list[str]:
-    """The cheetah's transfer in minutes (``results/dcc-minutes/<pair>-seed<S>/results.json``), per seed and over seeds."""
+    """The cheetah's transfer in minutes (``results/dcc-minutes/<pair>[-<method>]-seed<S>/results.json``), per method,
+    per seed and over seeds."""
     runs = {}
     for f in sorted((RESULTS / "dcc-minutes").glob("*-seed*/results.json")):
         r = json.loads(f.read_text())
-        runs[(r["pair"], r["seed"])] = r
+        runs[(r["pair"], r["method"], r["seed"])] = r
     if not runs:
         return ["(no runs)"]
-    out = ["| pair | seed | transferred return (episodes) | share of the oracle | share of the random-to-oracle gap | fit |",
-           "|---|---|---|---|---|---|"]
-    for (pair, seed), r in sorted(runs.items()):
-        t, o = r["transfer"], r["oracle_in_source"]["return_mean"]
-        out.append(f"| {pair} | {seed} | {t['return_mean']:.1f} ({len(t['returns'])}) | {t['return_mean'] / o:.0%} | "
-                   f"{r['share_of_random_to_oracle_gap']:.0%} | {r['fit_seconds']:.0f} s |")
-    for pair in sorted({p for p, _ in runs}):
-        xs = [r["transfer"]["return_mean"] for (p, _), r in sorted(runs.items()) if p == pair]
-        o = next(r["oracle_in_source"]["return_mean"] for (p, _), r in runs.items() if p == pair)
-        out.append(f"| {pair} | over {len(xs)} seeds | {_mean_std(xs)} | "
-                   f"{statistics.mean(xs) / o:.0%} | | |")
+    out = ["| pair | method | seed | transferred return (episodes) | share of the oracle | share of the random-to-oracle gap | fit |",
+           "|---|---|---|---|---|---|---|"]
+    for key in sorted({(p, m) for p, m, _ in runs}):
+        mine = [(seed, r) for (p, m, seed), r in sorted(runs.items()) if (p, m) == key]
+        for seed, r in mine:
+            t, o = r["transfer"], r["oracle_in_source"]["return_mean"]
+            out.append(f"| {key[0]} | {key[1]} | {seed} | {t['return_mean']:.1f} ({len(t['returns'])}) | {t['return_mean'] / o:.0%} | "
+                       f"{r['share_of_random_to_oracle_gap']:.0%} | {r['fit_seconds']:.0f} s |")
+        xs = [r["transfer"]["return_mean"] for _, r in mine]
+        o = mine[0][1]["oracle_in_source"]["return_mean"]
+        out.append(f"| {key[0]} | {key[1]} | over {len(xs)} seeds | {_mean_std(xs)} | {statistics.mean(xs) / o:.0%} | | |")
     return out
 
 
