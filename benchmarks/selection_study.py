@@ -81,7 +81,8 @@ def study(folders: list[Path], episodes: int, drop: list[int]) -> dict:
         translated = visited_states(wrapper, policy, episodes=episodes, seed=ROLLOUT_SEED)
         rows.append({"folder": str(folder), "seed": record["seed"], "return": record["transfer"]["return_mean"],
                      "success_rate": record["transfer"].get("success_rate"),
-                     "unpaired": record["selection"].get("best_score"),
+                     # the held-out score, where the fit chose by it (a fit that kept its last maps has none)
+                     "unpaired": record["selection"].get("best_score") if record["selection"].get("criterion") == "unpaired" else None,
                      "realism": state_realism(translated, source_states, drop=drop or None),
                      "closed_loop": closed_loop_effect_error(wrapper.maps, gym.make(pair.target_id), policy, episodes, ROLLOUT_SEED)})
     returns = [r["return"] for r in rows]

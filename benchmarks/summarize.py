@@ -290,7 +290,8 @@ def synthetic_rounds_table() -> list[str]:
 
 #: Table I's columns in the paper's order, and how the README names them.
 TABLE1_METHODS = {"ecc": "ECC as written", "ecc-nosym": "ECC w/o symmetric", "ecc-prior": "ECC, public code's recipe",
-                  "dcc": "DCC", "cyclegan": "CycleGAN", "random": "random maps", "handmade": "hand-made maps"}
+                  "dcc": "DCC", "cyclegan": "CycleGAN", "dcc-table": "DCC's state map, joint table (ours)",
+                  "random": "random maps", "handmade": "hand-made maps"}
 
 
 def _bench_cells(name: str) -> list[dict]:

@@ -1,8 +1,8 @@
-# A transfer in minutes on 2 CPU cores, the README's main job: DCC (the official DCC
-# code's recipe) on 100 random episodes a robot and one iteration of 7000 state-map steps
-# (the pair's joint table as the action maps) and 1000 action-map steps. On
-# halfcheetah-3leg, seeds 0-4: 1408.8 +- 336.8, every seed 15-28% of the oracle
-# (results/dcc-minutes/); the full-scale public-code ECC recipe: 609.8 +- 652.5.
+# DCC (the official DCC code's recipe) in minutes on 2 CPU cores: 100 random episodes a
+# robot and one iteration of 7000 state-map steps (the pair's joint table as the action
+# maps) and 1000 action-map steps. On halfcheetah-3leg, seeds 0-4: 1408.8 +- 336.8, every
+# seed 15-28% of the oracle (results/dcc-minutes/); keeping the table as the action maps
+# instead (dcc-table-minutes, the README's main job) gives 1746.4 +- 606.0.
 method: dcc
 data:
   episodes: 100
