@@ -2,11 +2,13 @@
 # which follow the paper and its public code (1000 random episodes a domain, batch 32,
 # Adam 1e-4 / 1e-3, weights 10/50/50, 3 iterations x 2 phases x 7000 steps).
 pair: halfcheetah-3leg
-# DCC is this pair's best reward-free recipe measured at full scale: 1450.2 +- 913.0 over
-# seeds 0-4 against the public code's ECC recipe's 609.8 +- 652.5 (results/bench/, Table I).
-method: dcc
-# Hand-made joint correspondence, used only by method ecc-prior (the public code's first
-# phase): the second back leg copies the back leg; the source's back and front legs
+# dcc-table (DCC's state map, this table kept as the action maps) is this pair's best
+# reward-free recipe measured at full scale, over seeds 0-4 (results/bench/, Table I):
+# 2083.3 +- 785.7, against DCC's 1450.2 +- 913.0 and the public code's ECC recipe's
+# 609.8 +- 652.5.
+method: dcc-table
+# Hand-made joint correspondence, used by the methods that need one (ecc-prior's warm
+# start, dcc's first phase, dcc-table's action maps): the second back leg copies the back leg; the source's back and front legs
 # copy the target's first back leg and its front leg.
 action_prior:
   source_to_target: [0, 1, 2, 0, 1, 2, 3, 4, 5]
