@@ -8,8 +8,9 @@ pair: halfcheetah-3leg
 # 609.8 +- 652.5.
 method: dcc-table
 # Hand-made joint correspondence, used by the methods that need one (ecc-prior's warm
-# start, dcc's first phase, dcc-table's action maps): the second back leg copies the back leg; the source's back and front legs
-# copy the target's first back leg and its front leg.
+# start, dcc's first phase, dcc-table's action maps): the second back leg copies the
+# back leg; the source's back and front legs copy the target's first back leg and its
+# front leg.
 action_prior:
   source_to_target: [0, 1, 2, 0, 1, 2, 3, 4, 5]
   target_to_source: [0, 1, 2, 6, 7, 8]
