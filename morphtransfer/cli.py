@@ -282,7 +282,8 @@ def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferCo
         oracle, random = baselines["oracle_in_source"]["return_mean"], baselines["random_policy_in_target"]["return_mean"]
         share = (result["return_mean"] - random) / (oracle - random) if oracle != random else float("nan")
         summary["share_of_random_to_oracle_gap"] = share
-        of_oracle = f" ({result['return_mean'] / oracle:.0%} of the oracle's return)" if oracle > 0 else ""
+        of_oracle = _share_of_oracle(result["return_mean"], baselines)
+        of_oracle = "" if of_oracle is None else f" ({of_oracle:.0%} of the oracle's return)"
         still = f"; holding still in target {baselines['still_in_target']['return_mean']:.1f}" if "still_in_target" in baselines else ""
         print(f"  oracle (source policy in source) {oracle:.1f}; random policy in target {random:.1f}{still}; "
               f"transfer closes {share:.0%} of the random-to-oracle gap{of_oracle}")

@@ -563,6 +563,10 @@ class TransferConfig:
         from morphtransfer.methods import METHODS  # methods builds on this module
 
         _check_choice("method", self.method, tuple(METHODS))
+        method = METHODS[self.method]
+        if "closed-loop" in self.selection.scored and not (method.inverse_models or method.forward_model):
+            raise ValueError(f"selection: 'closed-loop' reads the translated transitions with the source's inverse or forward "
+                             f"model, and method {self.method!r} trains neither; choose 'unpaired', 'realism' or 'target-return'")
 
     def resolved_effect_loss(self) -> str:
         """``train.effect_loss``, with ``"auto"`` read as the method's own (``"kl"`` or ``"l1"``)."""

@@ -132,6 +132,9 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
         tiny_config("selection.record=[last]")
     with pytest.raises(ValueError, match="twice"):
         tiny_config("selection.record=[realism,realism]")
+    with pytest.raises(ValueError, match="method 'cyclegan' trains neither"):  # at load, before any data is collected
+        tiny_config("method=cyclegan", "selection.record=[closed-loop]")
+    tiny_config("method=dcc", "selection.criterion=closed-loop")  # DCC's forward model reads them
     with pytest.raises(ValueError, match="'target-return' needs fit\\(policy"):
         fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.record=[target-return]"), progress=False)
     policy = PointMassController()
