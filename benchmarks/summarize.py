@@ -125,7 +125,9 @@ def dcc_minutes_table() -> list[str]:
     runs = {}
     for f in sorted((RESULTS / "dcc-minutes").glob("*-seed*/results.json")):
         r = json.loads(f.read_text())
-        runs[(r["pair"], r["method"], r["seed"])] = r
+        ensemble = r.get("ensemble")  # an ensemble's row names its combine and members
+        method = r["method"] if not ensemble else f"{r['method']}, {ensemble['combine']} of {len(ensemble['seeds'])}"
+        runs[(r["pair"], method, r["seed"])] = r
     if not runs:
         return ["(no runs)"]
     out = ["| pair | method | seed | transferred return (episodes) | share of the oracle | share of the random-to-oracle gap | fit |",

@@ -20,7 +20,7 @@ Each robot can be given as a registered env ID, an env instance, an env factory,
 from morphtransfer.config import ActionPriorConfig, TransferConfig, load_transfer_config
 from morphtransfer.data import DatasetError, Transitions, collect
 from morphtransfer.evaluation import evaluate_transfer
-from morphtransfer.maps import CheckpointError, FunctionMaps, Maps, TransferMaps, fit, fit_members, fit_seeds
+from morphtransfer.maps import CheckpointError, EnsembleMaps, FunctionMaps, Maps, TransferMaps, fit, fit_members, fit_seeds, load_maps
 from morphtransfer.methods import METHODS, get_method
 from morphtransfer.training import FitReport, TrainingDivergedError
 from morphtransfer.wrapper import CrossDomainTransferWrapper
@@ -32,6 +32,7 @@ __all__ = [
     "CheckpointError",
     "CrossDomainTransferWrapper",
     "DatasetError",
+    "EnsembleMaps",
     "FitReport",
     "FunctionMaps",
     "METHODS",
@@ -46,5 +47,6 @@ __all__ = [
     "fit_members",
     "fit_seeds",
     "get_method",
+    "load_maps",
     "load_transfer_config",
 ]

@@ -144,6 +144,8 @@ def _identity(full: TransferConfig) -> dict[str, Any]:
         del config["rounds"]
     if not full.train.ema_decay:  # no weight averaging: likewise
         del config["train"]["ema_decay"]
+    if full.ensemble.members == 1:  # a single fit: likewise
+        del config["ensemble"]
     if full.train.adversarial_data == "all":  # the loop's behaviour before the option
         del config["train"]["adversarial_data"]
     config["train"]["effect_loss"] = full.resolved_effect_loss()  # "auto" and the value it gives are the same run
@@ -211,7 +213,9 @@ class BenchSpec:
         if self.cpus_per_run < 1:
             raise ValueError(f"bench {self.name!r}: cpus_per_run must be >= 1, got {self.cpus_per_run}")
         for run in self.runs():  # every config is built (and so checked) before any work starts
-            run.config()
+            if run.config().ensemble.members > 1:  # a bench cell is one fit's seeds; an ensemble is K fits a seed
+                raise ValueError(f"bench {self.name!r}: run {run.cell} sets ensemble.members={run.config().ensemble.members}; "
+                                 f"the bench runs single fits (run an ensemble with 'morphtransfer transfer --seeds')")
 
     def runs(self) -> list[Run]:
         """Every run: pair by pair and sweep value, then seed by seed (so that a bench cut short has every method

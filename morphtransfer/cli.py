@@ -153,8 +153,8 @@ def cmd_collect(args: argparse.Namespace) -> int:
     pair = _pair(args)
     config = _config(args, pair)
     seeds = _seeds(args, config)
-    for c in _member_configs(config, seeds):  # with --seeds, each seed's data in <out>/seed<S>
-        _collect(pair, c, Path(args.out) if seeds is None else Path(args.out) / f"seed{c.seed}", args.format)
+    for c in _member_configs(config, seeds):  # with --seeds, each seed's data in <out>/seed<S> (an ensemble's members': member<S>)
+        _run_data(pair, c, Path(args.out) if seeds is None else Path(args.out) / f"seed{c.seed}", args.format)
     return 0
 
 
@@ -193,6 +193,15 @@ def _member_configs(config: TransferConfig, seeds: list[int] | None) -> list[Tra
     return [config] if seeds is None else [dataclasses.replace(config, seed=s) for s in seeds]
 
 
+def _run_data(pair: morphtransfer_envs.Pair, config: TransferConfig, folder: Path, fmt: str = "npz") -> list:
+    """A run's (source, target) datasets in ``folder``: one pair, or for an ensemble one per member in ``folder/member<S>``."""
+    if config.ensemble.members == 1:
+        return [_collect(pair, config, folder, fmt)]
+    single = dataclasses.replace(config, ensemble=dataclasses.replace(config.ensemble, members=1))
+    return [_collect(pair, dataclasses.replace(single, seed=m), folder / f"member{m}", fmt)
+            for m in config.ensemble.member_seeds(config.seed)]
+
+
 def cmd_fit(args: argparse.Namespace) -> int:
     pair = _pair(args)
     config = _config(args, pair)
@@ -205,9 +214,9 @@ def cmd_fit(args: argparse.Namespace) -> int:
         source, target = (_stored(folder, pair, role)[0] for role in ("source", "target"))
         if source is None or target is None:
             raise FileNotFoundError(f"{folder} has no source and target datasets (.npz or Minari); write them with 'collect'")
-        data = [(source, target)] * len(configs)  # one dataset, every seed's own initialisation and sampling
+        data = [(source, target)] * len(configs)  # one dataset, every seed's (and member's) own initialisation and sampling
     else:
-        data = [_collect(pair, c, out.parent / ("data" if seeds is None else f"data-seed{c.seed}")) for c in configs]
+        data = [d for c in configs for d in _run_data(pair, c, out.parent / ("data" if seeds is None else f"data-seed{c.seed}"))]
     policy = _policy(pair, args) if _rolls_out(config) else None
     _fit_members(pair, configs, data, outs, policy)
     return 0
@@ -221,7 +230,7 @@ def _rolls_out(config: TransferConfig) -> bool:
 def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], data: list, outs: list[Path], policy=None):
     """Fit one member per config (their seeds) on its (source, target) data; save each model to its path."""
     from morphtransfer.domains import as_domain, with_env
-    from morphtransfer.maps import fit_seeds
+    from morphtransfer.maps import EnsembleMaps, fit_seeds
 
     envs = {role: as_domain(env_id, role).env for role, env_id in (("source", pair.source_id), ("target", pair.target_id))}
     sources = [with_env(as_domain(s, "source"), envs["source"]) for s, _ in data]  # the envs: for evaluation and a derived action prior
@@ -229,7 +238,8 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
     start = time.time()
     members = fit_seeds(sources, targets, [c.seed for c in configs], config=configs[0], policy=policy)
     seconds = time.time() - start
-    found = members[0][1].action_prior
+    reports = [r for _, report in members for r in (report.members or [report])]  # an ensemble's: its members'
+    found = reports[0].action_prior
     if found.get("report"):
         print("action prior derived from the robots' models:\n" + "\n".join(found["report"]))
     if "scores" in found:  # discovered per seed
@@ -237,9 +247,14 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
             print(f"seed {maps.config.seed}: pairing {report.action_prior['chosen']} of {report.action_prior['candidates']} "
                   f"candidates (closed-loop effect errors {[round(x, 4) for x in report.action_prior['scores']]}): "
                   f"source_to_target {maps.config.action_prior.source_to_target}, signs {maps.config.action_prior.source_to_target_signs}")
-    for (maps, report), out in zip(members, outs):
+    for (maps, _), out in zip(members, outs):
         maps.save(out)
-        print(f"wrote {out} (seed {maps.config.seed}; selection: {report.selection})")
+        if isinstance(maps, EnsembleMaps):
+            member_seeds = maps.selection["ensemble"]["seeds"]
+            print(f"wrote {out} (seed {maps.config.seed}: the {maps.combine} of {len(member_seeds)} members, seeds "
+                  f"{member_seeds[0]}-{member_seeds[-1]}; their selections: {[m.selection for m in maps.members]})")
+        else:
+            print(f"wrote {out} (seed {maps.config.seed}; selection: {maps.selection})")
     print(f"fit of {len(members)} seed(s) in {seconds:.0f} s")
     return members, seconds
 
@@ -325,7 +340,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "config.json").write_text(json.dumps(to_dict(c), indent=2))
     policy = _policy(pair, args)
-    data = [_collect(pair, c, folder / "data") for c, folder in zip(configs, folders)]
+    data = [d for c, folder in zip(configs, folders) for d in _run_data(pair, c, folder / "data")]
     members, fit_seconds = _fit_members(pair, configs, data, [f / "model.pt" for f in folders],
                                         policy if _rolls_out(config) else None)
     baselines = _baselines(pair, policy, config)
@@ -334,6 +349,9 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), maps)
         extra = {"fit_seconds": round(fit_seconds, 1), "seeds_fitted_together": len(members), "throughput": report.throughput,
                  "checkpoints": [h for h in report.history if "selection_score" in h]}
+        if report.members:
+            extra["ensemble"] = {**maps.selection["ensemble"],
+                                 "member_checkpoints": [[h for h in r.history if "selection_score" in h] for r in report.members]}
         if report.action_prior:
             extra["action_prior"] = report.action_prior
         if report.rounds:
@@ -345,7 +363,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         over = {"return_mean": statistics.mean(returns), "return_std": statistics.pstdev(returns),
                 "share_of_random_to_oracle_gap_mean": statistics.mean(shares)}
         criterion = config.selection.criterion
-        if criterion in PICKING_CRITERIA and all(s["selection"]["best_score"] is not None for s in summaries):
+        if criterion in PICKING_CRITERIA and all(s["selection"].get("best_score") is not None for s in summaries):
             # the rollout scores run every seed's maps from the same episode seeds: one reward-free pick over them
             k = min(range(len(summaries)), key=lambda i: summaries[i]["selection"]["best_score"])
             over["picked"] = {"by": criterion, "seed": summaries[k]["seed"], "score": summaries[k]["selection"]["best_score"],

@@ -542,6 +542,36 @@ class RoundsConfig:
         _check_choice("rounds.policy_data", self.policy_data, ROUND_POLICY_DATA)
 
 
+#: how an ensemble's members' outputs become one (:attr:`EnsembleConfig.combine`)
+ENSEMBLE_COMBINE = ("median", "mean")
+
+
+@dataclass
+class EnsembleConfig:
+    """Several independently seeded fits whose maps act as one (:class:`morphtransfer.maps.EnsembleMaps`).
+
+    ``members`` fits (one batched fit; ``1``, the default, is a single fit) each with what
+    a fit alone has: its own data, initialisation and sampling. Run seed ``s`` has members
+    of seeds ``s * members`` to ``s * members + members - 1``, so the ensembles of
+    different run seeds share no member. The ensemble translates a target observation to
+    the ``combine`` of the members' G(y), coordinate by coordinate in raw source units,
+    and a source action to the ``combine`` of the members' H(x, a) at that x (for a method
+    whose action maps are the joint table, the table). No reward is read: it is a way to
+    spend K fits without having to tell a good seed from a bad one.
+    """
+
+    members: int = 1
+    combine: str = "median"
+
+    def __post_init__(self) -> None:
+        _check_range("ensemble.members", self.members, 1)
+        _check_choice("ensemble.combine", self.combine, ENSEMBLE_COMBINE)
+
+    def member_seeds(self, seed: int) -> list[int]:
+        """The seeds of run seed ``seed``'s members."""
+        return [seed * self.members + j for j in range(self.members)]
+
+
 @dataclass
 class TransferConfig:
     """Everything that defines one transfer run of a pair (``configs/<pair>.yaml``)."""
@@ -558,6 +588,7 @@ class TransferConfig:
     eval: EvalConfig = field(default_factory=EvalConfig)
     action_prior: ActionPriorConfig = field(default_factory=ActionPriorConfig)
     rounds: RoundsConfig = field(default_factory=RoundsConfig)
+    ensemble: EnsembleConfig = field(default_factory=EnsembleConfig)
 
     def __post_init__(self) -> None:
         from morphtransfer.methods import METHODS  # methods builds on this module
@@ -585,6 +616,7 @@ _NESTED.update(
         ("TransferConfig", "selection"): SelectionConfig,
         ("TransferConfig", "eval"): EvalConfig,
         ("TransferConfig", "rounds"): RoundsConfig,
+        ("TransferConfig", "ensemble"): EnsembleConfig,
         ("TrainConfig", "weights"): LossWeights,
     }
 )

@@ -9,7 +9,9 @@ saves to one versioned file. :func:`fit` makes one from two domains::
     env = CrossDomainTransferWrapper(target_env, maps)
 
 Anything with the same four spaces and two ``translate_*`` methods (the :class:`Maps`
-protocol, e.g. :class:`FunctionMaps` for hand-made maps) works in the wrapper too.
+protocol, e.g. :class:`FunctionMaps` for hand-made maps) works in the wrapper too; so
+does an :class:`EnsembleMaps`, several fits' maps acting as one, which :func:`fit`
+returns where ``config.ensemble.members > 1`` (:func:`load_maps` reads either kind).
 """
 
 from __future__ import annotations
@@ -25,8 +27,10 @@ import numpy as np
 import torch
 
 from morphtransfer.config import (
+    ENSEMBLE_COMBINE,
     ROLLOUT_CRITERIA,
     ActionPriorConfig,
+    EnsembleConfig,
     TransferConfig,
     dataset_seeds,
     load_transfer_config,
@@ -42,6 +46,8 @@ FILE_FORMAT = "morphtransfer.TransferMaps"
 FILE_VERSION = 2
 #: Earlier checkpoints (written by the wrapper) hold the same payload.
 _READABLE = {("morphtransfer.CrossDomainTransferWrapper", 1), (FILE_FORMAT, FILE_VERSION)}
+ENSEMBLE_FORMAT = "morphtransfer.EnsembleMaps"
+ENSEMBLE_VERSION = 1
 
 
 class CheckpointError(ValueError):
@@ -149,9 +155,11 @@ class TransferMaps:
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | Path) -> Path:
         """Write networks, normalisers, spaces, config and selection to one versioned file (atomically)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        payload = {
+        return _save_payload(self.payload(), path)
+
+    def payload(self) -> dict[str, Any]:
+        """What :meth:`save` writes: plain types and CPU tensors."""
+        return {
             "format": FILE_FORMAT,
             "version": FILE_VERSION,
             "method": self.config.method,
@@ -166,24 +174,24 @@ class TransferMaps:
             "state_dict": {k: v.cpu() for k, v in self.model.state_dict().items()},
             "selection": self.selection,
         }
-        tmp = path.with_name(path.name + ".tmp")
-        torch.save(payload, tmp)
-        tmp.replace(path)  # an interrupted save never clobbers an older file
-        return path
 
     @classmethod
     def load(cls, path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> TransferMaps:
-        """Read maps written by :meth:`save`; with ``target_env``, check that they were made for its spaces."""
-        path = Path(path)
-        if not path.exists():
-            raise CheckpointError(f"transfer checkpoint not found: {path}")
-        try:
-            payload = torch.load(path, map_location="cpu", weights_only=True)
-        except Exception as exc:
-            raise CheckpointError(f"{path} is not a readable morphtransfer checkpoint ({type(exc).__name__}: {exc})") from exc
-        if not isinstance(payload, dict) or (payload.get("format"), payload.get("version")) not in _READABLE:
-            found = (payload.get("format"), payload.get("version")) if isinstance(payload, dict) else type(payload).__name__
-            raise CheckpointError(f"{path} is not a morphtransfer TransferMaps checkpoint this version reads (found {found})")
+        """Read maps written by :meth:`save`; with ``target_env``, check that they were made for its spaces.
+
+        An ensemble's file (:meth:`EnsembleMaps.save`) is read by :func:`load_maps`."""
+        payload = _read_payload(path)
+        if payload.get("format") == ENSEMBLE_FORMAT:
+            raise CheckpointError(f"{path} holds an ensemble of maps; read it with morphtransfer.load_maps or EnsembleMaps.load")
+        return cls.from_payload(payload, path, target_env, device)
+
+    @classmethod
+    def from_payload(cls, payload: dict[str, Any], path: str | Path, target_env: gym.Env | None = None,
+                     device: str = "cpu") -> TransferMaps:
+        """Maps from what :meth:`payload` gave (``path``: where it was read, for errors)."""
+        if (payload.get("format"), payload.get("version")) not in _READABLE:
+            raise CheckpointError(f"{path} is not a morphtransfer TransferMaps checkpoint this version reads "
+                                  f"(found {(payload.get('format'), payload.get('version'))})")
         source, target = payload["source"], payload["target"]
         target_spaces = (box_from_dict(target["observation_space"]), box_from_dict(target["action_space"]))
         if target_env is not None:
@@ -207,6 +215,113 @@ class TransferMaps:
             raise CheckpointError(f"{path}: saved networks do not fit this configuration ({exc})") from exc
         maps.selection = dict(payload.get("selection", {}))
         return maps
+
+
+class EnsembleMaps:
+    """Several fits' maps acting as one: the coordinate-wise median (or mean) of the members' translations.
+
+    ``translate_observation`` is the ``combine`` of the members' G(y) in raw source units;
+    ``translate_action`` the ``combine`` of their H(x, a) at the ensemble's x (for a
+    method whose action maps are the joint table, every member gives the table's copy).
+    Made by :func:`fit` when ``config.ensemble.members > 1``; saved to one file with
+    :meth:`save` and read with :meth:`load` or :func:`load_maps`.
+
+    Attributes:
+        members: the members' :class:`TransferMaps` (each its own seed, data and normalisers).
+        config: the run's config (its seed is the run seed; the members' configs have theirs).
+        combine: ``"median"`` or ``"mean"``.
+        selection: the run's criterion and each member's selection.
+    """
+
+    def __init__(self, members: Sequence[TransferMaps], config: TransferConfig, combine: str | None = None,
+                 selection: Mapping[str, Any] | None = None):
+        members = list(members)
+        if not members:
+            raise ValueError("an EnsembleMaps needs at least one member")
+        first = members[0]
+        for m in members[1:]:
+            if m.method.name != first.method.name:
+                raise ValueError(f"ensemble members of different methods: {first.method.name!r} and {m.method.name!r}")
+            for name in ("observation_space", "action_space", "target_observation_space", "target_action_space"):
+                if getattr(m, name) != getattr(first, name):
+                    raise ValueError(f"ensemble members with different {name}: {getattr(first, name)} and {getattr(m, name)}")
+        self.members, self.config = members, config
+        self.combine = combine or config.ensemble.combine
+        if self.combine not in ENSEMBLE_COMBINE:
+            raise ValueError(f"combine: {self.combine!r} is not one of {', '.join(map(repr, ENSEMBLE_COMBINE))}")
+        self.observation_space, self.action_space = first.observation_space, first.action_space
+        self.target_observation_space, self.target_action_space = first.target_observation_space, first.target_action_space
+        self.selection: dict[str, Any] = dict(selection or {
+            "criterion": config.selection.criterion,
+            "uses_target_reward": any(m.selection.get("uses_target_reward", False) for m in members),
+            "ensemble": {"seeds": [m.config.seed for m in members], "combine": self.combine},
+            "members": [m.selection for m in members]})
+
+    @property
+    def method(self) -> Method:
+        return self.members[0].method
+
+    def _combined(self, values: list[np.ndarray]) -> np.ndarray:
+        stacked = np.stack(values)
+        return np.median(stacked, axis=0) if self.combine == "median" else stacked.mean(axis=0)
+
+    def translate_observation(self, target_obs: np.ndarray) -> np.ndarray:
+        """x: the combine of the members' G(y) in raw source units (one observation or a batch)."""
+        x = self._combined([m.translate_observation(target_obs) for m in self.members])
+        return x.astype(self.observation_space.dtype)
+
+    def translate_action(self, source_obs: np.ndarray, source_action: np.ndarray, generator: torch.Generator | None = None) -> np.ndarray:
+        """u: the combine of the members' H(x, a) (each member's mean, or its sample drawn with ``generator``)."""
+        u = self._combined([m.translate_action(source_obs, source_action, generator) for m in self.members])
+        return np.clip(u, self.target_action_space.low, self.target_action_space.high).astype(self.target_action_space.dtype)
+
+    def save(self, path: str | Path) -> Path:
+        """Write every member, the run's config and the combine rule to one versioned file (atomically)."""
+        return _save_payload({"format": ENSEMBLE_FORMAT, "version": ENSEMBLE_VERSION, "config": to_dict(self.config),
+                              "combine": self.combine, "selection": self.selection,
+                              "members": [m.payload() for m in self.members]}, path)
+
+    @classmethod
+    def load(cls, path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> EnsembleMaps:
+        """Read an ensemble written by :meth:`save`; with ``target_env``, check that it was made for its spaces."""
+        payload = _read_payload(path)
+        if (payload.get("format"), payload.get("version")) != (ENSEMBLE_FORMAT, ENSEMBLE_VERSION):
+            raise CheckpointError(f"{path} is not a morphtransfer EnsembleMaps checkpoint this version reads "
+                                  f"(found {(payload.get('format'), payload.get('version'))})")
+        members = [TransferMaps.from_payload(m, f"{path} (member {k})", target_env, device) for k, m in enumerate(payload["members"])]
+        try:
+            return cls(members, transfer_config_from_dict(payload["config"]), payload["combine"], payload.get("selection"))
+        except (KeyError, ValueError) as exc:
+            raise CheckpointError(f"{path}: not a consistent ensemble ({exc})") from exc
+
+
+def load_maps(path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> TransferMaps | EnsembleMaps:
+    """The maps saved at ``path``, a :class:`TransferMaps` or an :class:`EnsembleMaps`, whichever the file holds."""
+    if _read_payload(path).get("format") == ENSEMBLE_FORMAT:
+        return EnsembleMaps.load(path, target_env, device)
+    return TransferMaps.load(path, target_env, device)
+
+
+def _read_payload(path: str | Path) -> dict[str, Any]:
+    path = Path(path)
+    if not path.exists():
+        raise CheckpointError(f"transfer checkpoint not found: {path}")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:
+        raise CheckpointError(f"{path} is not a readable morphtransfer checkpoint ({type(exc).__name__}: {exc})") from exc
+    if not isinstance(payload, dict):
+        raise CheckpointError(f"{path} is not a morphtransfer checkpoint (found {type(payload).__name__})")
+    return payload
+
+
+def _save_payload(payload: dict[str, Any], path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(payload, tmp)
+    tmp.replace(path)  # an interrupted save never clobbers an older file
+    return path
 
 
 def _member_batch(values: np.ndarray, device: torch.device) -> torch.Tensor:
@@ -267,7 +382,7 @@ def fit(
     init: TransferMaps | None = None,
     progress: bool = True,
     device: str = "cpu",
-) -> tuple[TransferMaps, FitReport]:
+) -> tuple[TransferMaps | EnsembleMaps, FitReport]:
     """Learn the maps between two robots from unpaired data.
 
     Args:
@@ -290,7 +405,9 @@ def fit(
 
     Every check that can be made before collecting data is made first: the config's
     values, the method and its action prior against the robots' dims, the spaces.
-    :func:`fit_seeds` trains several seeds at once.
+    :func:`fit_seeds` trains several seeds at once. With ``config.ensemble.members`` K > 1
+    the maps are an :class:`EnsembleMaps` of K members fitted together, and the report
+    holds each member's in ``report.members``.
     """
     config = resolve_config(config, method, seed)
     return fit_seeds(source, target, [config.seed], config=config, policy=policy, init=init, progress=progress, device=device)[0]
@@ -307,7 +424,7 @@ def fit_seeds(
     init: TransferMaps | None = None,
     progress: bool = True,
     device: str = "cpu",
-) -> list[tuple[TransferMaps, FitReport]]:
+) -> list[tuple[TransferMaps | EnsembleMaps, FitReport]]:
     """:func:`fit` for several seeds at once, as one batched set of networks.
 
     Each seed is a member with what a fit with that seed alone has: its own data
@@ -317,14 +434,46 @@ def fit_seeds(
     summed over members, so gradients stay separate: a member's maps do not depend on
     which other seeds ran with it (up to the rounding of batched kernels). Returns one
     ``(TransferMaps, FitReport)`` per seed, in order; each saves and loads as a
-    single-seed model.
+    single-seed model. With ``config.ensemble.members`` K > 1, each seed is an
+    :class:`EnsembleMaps` of K members (``config.ensemble.member_seeds``), all the
+    seeds' members in one batched fit; a sequence of domains then gives one a seed
+    (shared by its members) or one a member (K a seed, seed by seed).
     """
     seeds = [int(s) for s in seeds]
     if not seeds or len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds must be distinct and at least one, got {seeds}")
     base = resolve_config(config, method)
-    return fit_members(source, target, [dataclasses.replace(base, seed=s) for s in seeds], policy=policy, init=init,
-                       progress=progress, device=device)
+    k = base.ensemble.members
+    if k == 1:
+        return fit_members(source, target, [dataclasses.replace(base, seed=s) for s in seeds], policy=policy, init=init,
+                           progress=progress, device=device)
+    if init is not None:
+        raise ValueError(f"init maps start one fit; ensemble.members={k} makes {k}")
+    # every member of every ensemble in one batched fit; a member is a single fit of its own seed
+    single = dataclasses.replace(base, ensemble=EnsembleConfig())
+    member_seeds = [m for s in seeds for m in base.ensemble.member_seeds(s)]  # distinct for distinct run seeds
+    fitted = fit_members(_repeat_each(source, "source", len(seeds), k), _repeat_each(target, "target", len(seeds), k), [dataclasses.replace(single, seed=m) for m in member_seeds],
+                         policy=policy, progress=progress, device=device)
+    out = []
+    for i, s in enumerate(seeds):
+        group = fitted[i * k:(i + 1) * k]
+        reports = [r for _, r in group]
+        report = FitReport(throughput=reports[0].throughput, members=reports)
+        out.append((EnsembleMaps([m for m, _ in group], dataclasses.replace(base, seed=s)), report))
+    return out
+
+
+def _repeat_each(domain: DomainLike | Sequence[DomainLike], role: str, seeds: int, times: int) -> DomainLike | Sequence[DomainLike]:
+    """Domains for every member of ``seeds`` ensembles of ``times``: a sequence of one a seed gives it to each of the
+    seed's members; a sequence of one a member (seed by seed) is kept."""
+    if isinstance(domain, (list, tuple)):
+        if len(domain) == seeds * times:
+            return list(domain)
+        if len(domain) != seeds:
+            raise ValueError(f"{len(domain)} {role} domains given for {seeds} seeds of {times} members: "
+                             f"give one a seed or one a member")
+        return [d for d in domain for _ in range(times)]
+    return domain
 
 
 def fit_members(

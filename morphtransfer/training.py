@@ -58,6 +58,8 @@ class FitReport:
     #: (its score and place are in ``selection["recorded_best"]``). Not written with the report; read it as maps
     #: with :func:`morphtransfer.maps.recorded_choice`.
     recorded_states: dict[str, dict[str, torch.Tensor]] = field(default_factory=dict, repr=False)
+    #: an ensemble's fit (``config.ensemble``): each member's own report (this one then holds the shared throughput)
+    members: list[FitReport] = field(default_factory=list)
 
 
 class MemberSampler:

@@ -19,7 +19,7 @@ import torch
 from morphtransfer.config import TransferConfig
 from morphtransfer.data import check_dims
 from morphtransfer.domains import Domain, DomainLike, as_domain, with_env
-from morphtransfer.maps import CheckpointError, Maps, TransferMaps, check_target_env, fit, resolve_config
+from morphtransfer.maps import CheckpointError, EnsembleMaps, Maps, TransferMaps, check_target_env, fit, load_maps, resolve_config
 from morphtransfer.training import FitReport
 
 
@@ -85,7 +85,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
     @property
     def config(self) -> TransferConfig:
         """The config of the maps (or, before :meth:`fit`, the one it will use)."""
-        if isinstance(self.maps, TransferMaps):
+        if isinstance(self.maps, (TransferMaps, EnsembleMaps)):
             return self.maps.config
         if self.maps is None:
             return self._fit_settings["config"]
@@ -141,16 +141,16 @@ class CrossDomainTransferWrapper(gym.Wrapper):
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | Path) -> Path:
-        """Save the maps (:meth:`TransferMaps.save`)."""
+        """Save the maps (:meth:`TransferMaps.save` or :meth:`EnsembleMaps.save`)."""
         maps = self._require_maps()
-        if not isinstance(maps, TransferMaps):
-            raise TypeError(f"only learned TransferMaps can be saved, not {type(maps).__name__}")
+        if not isinstance(maps, (TransferMaps, EnsembleMaps)):
+            raise TypeError(f"only learned maps (TransferMaps, EnsembleMaps) can be saved, not {type(maps).__name__}")
         return maps.save(path)
 
     @classmethod
     def load(cls, path: str | Path, env: gym.Env, device: str = "cpu", deterministic_actions: bool = True) -> CrossDomainTransferWrapper:
         """Saved maps around ``env``, after checking that they were made for its spaces."""
-        return cls(env, TransferMaps.load(path, env, device=device), deterministic_actions=deterministic_actions)
+        return cls(env, load_maps(path, env, device=device), deterministic_actions=deterministic_actions)
 
 
 def _check_dims(domain: Domain, spaces: tuple[gym.Space, gym.Space], role: str) -> None:

@@ -203,6 +203,8 @@ def test_bad_bench_files_fail_before_any_work(tmp_path):
         load_bench(bench(good + "criteria: [best]\n"))
     with pytest.raises(ValueError, match="sweep takes one config key"):
         load_bench(bench(good + "sweep: {data.episodes: [10, 20], seed: [1]}\n"))
+    with pytest.raises(ValueError, match="ensemble.members=3"):
+        load_bench(bench(good + "set: [ensemble.members=3]\n"))
     assert [r.seed for r in load_bench(bench(good.replace("[0]", "0-2"))).runs()] == [0, 1, 2]
 
 

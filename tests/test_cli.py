@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 
 import pytest
@@ -78,7 +79,7 @@ def test_help_names_every_method(command, capsys):
 
 
 @pytest.mark.parametrize("pair", ["pointmass-linear", "halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
-@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code", "dcc-minutes", "dcc-table-minutes"])
+@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code", "dcc-minutes", "dcc-table-minutes", "dcc-table-ensemble"])
 def test_presets_load_on_every_pair(pair, preset):
     from morphtransfer import load_transfer_config
 
@@ -90,6 +91,10 @@ def test_presets_load_on_every_pair(pair, preset):
         assert config.method == "dcc" and config.data.episodes == 100 and config.train.iterations == 1
     if preset == "dcc-table-minutes":  # dcc-minutes' state map with the joint table kept as the action maps
         assert config.method == "dcc-table" and config.data.episodes == 100 and config.selection.criterion == "last"
+    if preset == "dcc-table-ensemble":  # the main job: three of dcc-table-minutes' fits acting as one
+        minutes = load_transfer_config(pair, overlays=["dcc-table-minutes"])
+        assert config.ensemble.members == 3 and config.ensemble != minutes.ensemble
+        assert dataclasses.replace(config, ensemble=minutes.ensemble) == minutes  # and nothing else differs
 
 
 def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):
@@ -124,6 +129,21 @@ def test_transfer_with_several_seeds_writes_each_seed_and_the_summary(tmp_path):
                  "--out", str(again)]) == 0
     own = json.loads((out / "seed1" / "results.json").read_text())["transfer"]["returns"]
     assert json.loads((again / "results.json").read_text())["transfer"]["returns"] == own
+
+
+def test_transfer_of_an_ensemble_collects_each_members_data_and_saves_one_model(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["transfer", "pointmass-linear", "--seed", "1", "--out", str(out), *SETS, "--set", "ensemble.members=2"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["seed"] == 1 and results["ensemble"]["seeds"] == [2, 3] and results["ensemble"]["combine"] == "median"
+    assert len(results["ensemble"]["member_checkpoints"]) == 2 and results["seeds_fitted_together"] == 1
+    for member in (2, 3):  # each member's data, with its own dataset seeds
+        assert (out / "data" / f"member{member}" / "source.npz").exists()
+    assert "the median of 2 members, seeds 2-3" in capsys.readouterr().out
+    again = tmp_path / "eval"  # the one model file evaluates as the run did
+    assert main(["evaluate", "pointmass-linear", "--model", str(out / "model.pt"), "--episodes", "2", "--no-baselines",
+                 "--out", str(again)]) == 0
+    assert json.loads((again / "results.json").read_text())["transfer"]["returns"] == results["transfer"]["returns"]
 
 
 def test_seeds_are_parsed_and_checked():
