@@ -251,11 +251,12 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
         maps.save(out)
         if isinstance(maps, EnsembleMaps):
             member_seeds = maps.selection["ensemble"]["seeds"]
+            chosen = [m.selection.get("chosen", {}).get("step") for m in maps.members]
             print(f"wrote {out} (seed {maps.config.seed}: the {maps.combine} of {len(member_seeds)} members, seeds "
-                  f"{member_seeds[0]}-{member_seeds[-1]}; their selections: {[m.selection for m in maps.members]})")
+                  f"{member_seeds[0]}-{member_seeds[-1]}, by {maps.config.selection.criterion} at steps {chosen})")
         else:
             print(f"wrote {out} (seed {maps.config.seed}; selection: {maps.selection})")
-    print(f"fit of {len(members)} seed(s) in {seconds:.0f} s")
+    print(f"fit of {len(members)} seed(s) in {seconds:.0f} s" + (f" ({len(reports)} members)" if len(reports) > len(members) else ""))
     return members, seconds
 
 
