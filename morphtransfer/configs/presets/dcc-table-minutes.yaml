@@ -3,7 +3,8 @@
 # random episodes a robot, 7000 state-map steps; the maps as they end (no action maps to
 # choose among; no target reward read). On halfcheetah-3leg, seeds 0-4: 1746.4 +- 606.0,
 # 15-37% of the oracle a seed, against 1408.8 +- 336.8 for dcc-minutes, the same G with
-# DCC's learned action maps (results/dcc-minutes/).
+# DCC's learned action maps; seeds 0-14 (the members of dcc-table-ensemble's five runs):
+# 1159.5 +- 648.3 (results/dcc-minutes/).
 method: dcc-table
 data:
   episodes: 100
