@@ -210,11 +210,18 @@ def cmd_fit(args: argparse.Namespace) -> int:
     out = Path(args.out)
     outs = [out] if seeds is None else [out.with_name(f"{out.stem}-seed{c.seed}{out.suffix}") for c in configs]
     if args.data:
+        def stored(folder: Path) -> tuple:
+            source, target = (_stored(folder, pair, role)[0] for role in ("source", "target"))
+            if source is None or target is None:
+                raise FileNotFoundError(f"{folder} has no source and target datasets (.npz or Minari); write them with 'collect'")
+            return source, target
+
         folder = Path(args.data)
-        source, target = (_stored(folder, pair, role)[0] for role in ("source", "target"))
-        if source is None or target is None:
-            raise FileNotFoundError(f"{folder} has no source and target datasets (.npz or Minari); write them with 'collect'")
-        data = [(source, target)] * len(configs)  # one dataset, every seed's (and member's) own initialisation and sampling
+        member_folders = [[folder / f"member{m}" for m in c.ensemble.member_seeds(c.seed)] for c in configs]
+        if config.ensemble.members > 1 and all(f.is_dir() for fs in member_folders for f in fs):
+            data = [stored(f) for fs in member_folders for f in fs]  # 'collect' with the ensemble: each member's own data
+        else:
+            data = [stored(folder)] * len(configs)  # one dataset, every seed's (and member's) own initialisation and sampling
     else:
         data = [d for c in configs for d in _run_data(pair, c, out.parent / ("data" if seeds is None else f"data-seed{c.seed}"))]
     policy = _policy(pair, args) if _rolls_out(config) else None

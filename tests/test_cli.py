@@ -6,6 +6,7 @@ import csv
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 import torch
 
@@ -144,6 +145,21 @@ def test_transfer_of_an_ensemble_collects_each_members_data_and_saves_one_model(
     assert main(["evaluate", "pointmass-linear", "--model", str(out / "model.pt"), "--episodes", "2", "--no-baselines",
                  "--out", str(again)]) == 0
     assert json.loads((again / "results.json").read_text())["transfer"]["returns"] == results["transfer"]["returns"]
+
+
+def test_an_ensembles_collected_data_is_each_members_in_fit(tmp_path, capsys):
+    sets = [*SETS, "--set", "ensemble.members=2", "--seed", "1"]
+    assert main(["collect", "pointmass-linear", "--out", str(tmp_path / "data"), *sets]) == 0
+    assert sorted(p.name for p in (tmp_path / "data").iterdir()) == ["member2", "member3"]
+    assert main(["fit", "pointmass-linear", "--data", str(tmp_path / "data"), "--out", str(tmp_path / "m.pt"), *sets]) == 0
+    from morphtransfer import load_maps
+    from morphtransfer.data import Transitions
+
+    maps = load_maps(tmp_path / "m.pt")
+    for member, seed in zip(maps.members, (2, 3)):  # each member normalised by its own dataset
+        own = Transitions.load(tmp_path / "data" / f"member{seed}" / "source.npz")
+        assert member.config.seed == seed
+        np.testing.assert_allclose(member.source_normalizer.mean, own.normalizer.mean)
 
 
 def test_seeds_are_parsed_and_checked():
