@@ -144,6 +144,20 @@ def dcc_minutes_table() -> list[str]:
     return out
 
 
+def ensembles_table() -> list[str]:
+    """Ensembles of saved fits (``benchmarks/ensemble_study.py``; ``results/ensembles/*.json``): each seed alone and every
+    subset of a size, by the median and the mean of the members' translations."""
+    out = ["| pair | fits | size | combine | mean over subsets | worst | best | subsets |", "|---|---|---|---|---|---|---|---|"]
+    for path in sorted((RESULTS / "ensembles").glob("*.json")):
+        r = json.loads(path.read_text())
+        fits = path.stem.removeprefix(r["pair"] + "-")
+        for name, cell in r["summary"].items():
+            size, combine = name.split(" ")
+            out.append(f"| {r['pair']} | {fits} | {size} | {'each seed alone' if combine == 'alone' else combine} | "
+                       f"{cell['mean']:.1f} | {cell['min']:.1f} | {cell['max']:.1f} | {cell['subsets']} |")
+    return out
+
+
 def batched_table() -> list[str]:
     """The batched K-seed runs (``results/batched/*``): per seed and over seeds, with the action prior each used."""
     out = ["| run | pair | action prior | per-seed mean returns | mean ± std over seeds | evaluation envs | fit time |",
@@ -381,10 +395,10 @@ def table3_table() -> list[str]:
     return rows
 
 
-TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": dcc_minutes_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
+TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": dcc_minutes_table, "ensembles": ensembles_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
           **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC}}
 FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md",
-         RESULTS / "dcc-minutes" / "README.md"]
+         RESULTS / "dcc-minutes" / "README.md", RESULTS / "ensembles" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 
 
