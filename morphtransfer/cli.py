@@ -245,12 +245,14 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
     start = time.time()
     members = fit_seeds(sources, targets, [c.seed for c in configs], config=configs[0], policy=policy)
     seconds = time.time() - start
-    reports = [r for _, report in members for r in (report.members or [report])]  # an ensemble's: its members'
+    # every single fit, an ensemble's members in its place
+    fits = [(m, r) for maps, report in members for m, r in (zip(maps.members, report.members) if report.members else [(maps, report)])]
+    reports = [r for _, r in fits]
     found = reports[0].action_prior
     if found.get("report"):
         print("action prior derived from the robots' models:\n" + "\n".join(found["report"]))
     if "scores" in found:  # discovered per seed
-        for maps, report in members:
+        for maps, report in fits:
             print(f"seed {maps.config.seed}: pairing {report.action_prior['chosen']} of {report.action_prior['candidates']} "
                   f"candidates (closed-loop effect errors {[round(x, 4) for x in report.action_prior['scores']]}): "
                   f"source_to_target {maps.config.action_prior.source_to_target}, signs {maps.config.action_prior.source_to_target_signs}")
@@ -362,6 +364,8 @@ def cmd_transfer(args: argparse.Namespace) -> int:
                                  "member_checkpoints": [[h for h in r.history if "selection_score" in h] for r in report.members]}
         if report.action_prior:
             extra["action_prior"] = report.action_prior
+        if report.members and report.members[0].action_prior:  # each member's pairing (a discovered one is its own)
+            extra["ensemble"]["action_priors"] = [r.action_prior for r in report.members]
         if report.rounds:
             extra["rounds"] = report.rounds
         summaries.append(_evaluate(pair, wrapper, policy, maps.config, folder, baselines, extra))

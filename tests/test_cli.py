@@ -138,6 +138,7 @@ def test_transfer_of_an_ensemble_collects_each_members_data_and_saves_one_model(
     results = json.loads((out / "results.json").read_text())
     assert results["seed"] == 1 and results["ensemble"]["seeds"] == [2, 3] and results["ensemble"]["combine"] == "median"
     assert len(results["ensemble"]["member_checkpoints"]) == 2 and results["seeds_fitted_together"] == 1
+    assert [p["found_by"] for p in results["ensemble"]["action_priors"]] == ["given in the config"] * 2  # ecc-prior's pairing
     for member in (2, 3):  # each member's data, with its own dataset seeds
         assert (out / "data" / f"member{member}" / "source.npz").exists()
     assert "the median of 2 members, seeds 2-3" in capsys.readouterr().out
