@@ -213,8 +213,9 @@ class BenchSpec:
         if self.cpus_per_run < 1:
             raise ValueError(f"bench {self.name!r}: cpus_per_run must be >= 1, got {self.cpus_per_run}")
         for run in self.runs():  # every config is built (and so checked) before any work starts
-            if run.config().ensemble.members > 1:  # a bench cell is one fit's seeds; an ensemble is K fits a seed
-                raise ValueError(f"bench {self.name!r}: run {run.cell} sets ensemble.members={run.config().ensemble.members}; "
+            members = run.config().ensemble.members
+            if members > 1:  # a bench cell is one fit's seeds; an ensemble is K fits a seed
+                raise ValueError(f"bench {self.name!r}: run {run.cell} sets ensemble.members={members}; "
                                  f"the bench runs single fits (run an ensemble with 'morphtransfer transfer --seeds')")
 
     def runs(self) -> list[Run]:

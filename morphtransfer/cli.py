@@ -26,7 +26,15 @@ from typing import Any
 import gymnasium as gym
 
 import morphtransfer_envs
-from morphtransfer.config import ROLLOUT_CRITERIA, TransferConfig, dataset_seeds, load_source_config, load_transfer_config, to_dict
+from morphtransfer.config import (
+    ROLLOUT_CRITERIA,
+    TransferConfig,
+    dataset_seeds,
+    ensemble_member_configs,
+    load_source_config,
+    load_transfer_config,
+    to_dict,
+)
 from morphtransfer.data import strict_json
 from morphtransfer.methods import METHODS
 
@@ -197,9 +205,7 @@ def _run_data(pair: morphtransfer_envs.Pair, config: TransferConfig, folder: Pat
     """A run's (source, target) datasets in ``folder``: one pair, or for an ensemble one per member in ``folder/member<S>``."""
     if config.ensemble.members == 1:
         return [_collect(pair, config, folder, fmt)]
-    single = dataclasses.replace(config, ensemble=dataclasses.replace(config.ensemble, members=1))
-    return [_collect(pair, dataclasses.replace(single, seed=m), folder / f"member{m}", fmt)
-            for m in config.ensemble.member_seeds(config.seed)]
+    return [_collect(pair, c, folder / f"member{c.seed}", fmt) for c in ensemble_member_configs(config)]
 
 
 def cmd_fit(args: argparse.Namespace) -> int:
@@ -217,7 +223,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
             return source, target
 
         folder = Path(args.data)
-        member_folders = [[folder / f"member{m}" for m in c.ensemble.member_seeds(c.seed)] for c in configs]
+        member_folders = [[folder / f"member{m.seed}" for m in ensemble_member_configs(c)] for c in configs]
         if config.ensemble.members > 1 and all(f.is_dir() for fs in member_folders for f in fs):
             data = [stored(f) for fs in member_folders for f in fs]  # 'collect' with the ensemble: each member's own data
         else:

@@ -622,6 +622,14 @@ _NESTED.update(
 )
 
 
+def ensemble_member_configs(config: TransferConfig) -> list[TransferConfig]:
+    """The single-fit configs of ``config``'s ensemble members (``[config]`` for a single fit)."""
+    if config.ensemble.members == 1:
+        return [config]
+    single = dataclasses.replace(config, ensemble=EnsembleConfig())
+    return [dataclasses.replace(single, seed=m) for m in config.ensemble.member_seeds(config.seed)]
+
+
 def dataset_seeds(config: TransferConfig) -> tuple[int, int]:
     """Base seeds of the source and target datasets of a run (distinct per run seed)."""
     base = config.data.seed + config.seed * 1_000_003

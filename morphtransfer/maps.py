@@ -27,12 +27,12 @@ import numpy as np
 import torch
 
 from morphtransfer.config import (
-    ENSEMBLE_COMBINE,
     ROLLOUT_CRITERIA,
     ActionPriorConfig,
     EnsembleConfig,
     TransferConfig,
     dataset_seeds,
+    ensemble_member_configs,
     load_transfer_config,
     to_dict,
     transfer_config_from_dict,
@@ -180,15 +180,14 @@ class TransferMaps:
         """Read maps written by :meth:`save`; with ``target_env``, check that they were made for its spaces.
 
         An ensemble's file (:meth:`EnsembleMaps.save`) is read by :func:`load_maps`."""
-        payload = _read_payload(path)
-        if payload.get("format") == ENSEMBLE_FORMAT:
-            raise CheckpointError(f"{path} holds an ensemble of maps; read it with morphtransfer.load_maps or EnsembleMaps.load")
-        return cls.from_payload(payload, path, target_env, device)
+        return cls.from_payload(_read_payload(path), path, target_env, device)
 
     @classmethod
     def from_payload(cls, payload: dict[str, Any], path: str | Path, target_env: gym.Env | None = None,
                      device: str = "cpu") -> TransferMaps:
         """Maps from what :meth:`payload` gave (``path``: where it was read, for errors)."""
+        if payload.get("format") == ENSEMBLE_FORMAT:
+            raise CheckpointError(f"{path} holds an ensemble of maps; read it with morphtransfer.load_maps or EnsembleMaps.load")
         if (payload.get("format"), payload.get("version")) not in _READABLE:
             raise CheckpointError(f"{path} is not a morphtransfer TransferMaps checkpoint this version reads "
                                   f"(found {(payload.get('format'), payload.get('version'))})")
@@ -246,9 +245,7 @@ class EnsembleMaps:
                 if getattr(m, name) != getattr(first, name):
                     raise ValueError(f"ensemble members with different {name}: {getattr(first, name)} and {getattr(m, name)}")
         self.members, self.config = members, config
-        self.combine = combine or config.ensemble.combine
-        if self.combine not in ENSEMBLE_COMBINE:
-            raise ValueError(f"combine: {self.combine!r} is not one of {', '.join(map(repr, ENSEMBLE_COMBINE))}")
+        self.combine = EnsembleConfig(len(members), combine or config.ensemble.combine).combine  # checked as the config's
         self.observation_space, self.action_space = first.observation_space, first.action_space
         self.target_observation_space, self.target_action_space = first.target_observation_space, first.target_action_space
         self.selection: dict[str, Any] = dict(selection or {
@@ -284,7 +281,12 @@ class EnsembleMaps:
     @classmethod
     def load(cls, path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> EnsembleMaps:
         """Read an ensemble written by :meth:`save`; with ``target_env``, check that it was made for its spaces."""
-        payload = _read_payload(path)
+        return cls.from_payload(_read_payload(path), path, target_env, device)
+
+    @classmethod
+    def from_payload(cls, payload: dict[str, Any], path: str | Path, target_env: gym.Env | None = None,
+                     device: str = "cpu") -> EnsembleMaps:
+        """An ensemble from what :meth:`save` wrote (``path``: where it was read, for errors)."""
         if (payload.get("format"), payload.get("version")) != (ENSEMBLE_FORMAT, ENSEMBLE_VERSION):
             raise CheckpointError(f"{path} is not a morphtransfer EnsembleMaps checkpoint this version reads "
                                   f"(found {(payload.get('format'), payload.get('version'))})")
@@ -297,9 +299,9 @@ class EnsembleMaps:
 
 def load_maps(path: str | Path, target_env: gym.Env | None = None, device: str = "cpu") -> TransferMaps | EnsembleMaps:
     """The maps saved at ``path``, a :class:`TransferMaps` or an :class:`EnsembleMaps`, whichever the file holds."""
-    if _read_payload(path).get("format") == ENSEMBLE_FORMAT:
-        return EnsembleMaps.load(path, target_env, device)
-    return TransferMaps.load(path, target_env, device)
+    payload = _read_payload(path)
+    kind = EnsembleMaps if payload.get("format") == ENSEMBLE_FORMAT else TransferMaps
+    return kind.from_payload(payload, path, target_env, device)
 
 
 def _read_payload(path: str | Path) -> dict[str, Any]:
@@ -449,11 +451,10 @@ def fit_seeds(
                            progress=progress, device=device)
     if init is not None:
         raise ValueError(f"init maps start one fit; ensemble.members={k} makes {k}")
-    # every member of every ensemble in one batched fit; a member is a single fit of its own seed
-    single = dataclasses.replace(base, ensemble=EnsembleConfig())
-    member_seeds = [m for s in seeds for m in base.ensemble.member_seeds(s)]  # distinct for distinct run seeds
-    fitted = fit_members(_repeat_each(source, "source", len(seeds), k), _repeat_each(target, "target", len(seeds), k), [dataclasses.replace(single, seed=m) for m in member_seeds],
-                         policy=policy, progress=progress, device=device)
+    # every member of every ensemble in one batched fit; a member is a single fit of its own seed (distinct for distinct run seeds)
+    member_configs = [c for s in seeds for c in ensemble_member_configs(dataclasses.replace(base, seed=s))]
+    fitted = fit_members(_repeat_each(source, "source", len(seeds), k), _repeat_each(target, "target", len(seeds), k),
+                         member_configs, policy=policy, progress=progress, device=device)
     out = []
     for i, s in enumerate(seeds):
         group = fitted[i * k:(i + 1) * k]
