@@ -10,6 +10,12 @@ alone. One of an ensemble (``--set ensemble.members=K``) is evaluated as it is, 
 other combine, and member by member. The pair's shipped source policy runs through each
 in the target for ``--episodes`` episodes from the config's evaluation seed. No reward is
 read in making the ensembles; the returns are the evaluation.
+
+With ``--realism EPISODES`` every candidate (a member alone, the median, the mean) also
+gets the state-realism score of its translations (the reward-free score of
+``selection_study.py``, on that many episodes of each policy from seed 30000, the
+coordinates left out), and each saved ensemble's pick (the candidate with the lowest
+score) is reported against its members' mean and best.
 """
 
 from __future__ import annotations
@@ -22,10 +28,11 @@ from pathlib import Path
 
 import gymnasium as gym
 import torch
+from selection_study import ROLLOUT_SEED, spearman
 
 import morphtransfer_envs
 from morphtransfer import CrossDomainTransferWrapper, EnsembleMaps, TransferMaps, load_maps
-from morphtransfer.evaluation import evaluate_transfer
+from morphtransfer.evaluation import evaluate_transfer, state_realism, visited_states
 from morphtransfer.zoo import load_policy
 
 
@@ -36,6 +43,9 @@ def main() -> None:
     parser.add_argument("--sizes", default="1,3,5", help="ensemble sizes of the pool's subsets, e.g. 1,3,5")
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--out", help="write the returns to this JSON file")
+    parser.add_argument("--realism", type=int, default=0, metavar="EPISODES",
+                        help="also score every candidate by state realism on this many episodes, and pick by it")
+    parser.add_argument("--drop", type=int, nargs="*", default=[0, 1], help="source dims the realism score leaves out")
     args = parser.parse_args()
     torch.set_num_threads(1)
     pair = morphtransfer_envs.get_pair(args.pair)
@@ -50,6 +60,12 @@ def main() -> None:
         return evaluate_transfer(CrossDomainTransferWrapper(env, maps), policy, episodes=args.episodes, seed=eval_seed,
                                  progress=False)["return_mean"]
 
+    source_states = visited_states(gym.make(pair.source_id), policy, episodes=args.realism, seed=ROLLOUT_SEED) if args.realism else None
+
+    def realism(maps) -> float:
+        translated = visited_states(CrossDomainTransferWrapper(env, maps), policy, episodes=args.realism, seed=ROLLOUT_SEED)
+        return state_realism(translated, source_states, drop=args.drop or None)
+
     ensembles = []
     for path, ensemble in zip(args.runs, loaded):
         if isinstance(ensemble, EnsembleMaps):
@@ -57,6 +73,16 @@ def main() -> None:
             for combine in ("median", "mean"):
                 row[combine] = run(EnsembleMaps(ensemble.members, ensemble.config, combine))
             row["alone"] = [run(m) for m in ensemble.members]
+            if args.realism:
+                row["realism"] = {combine: realism(EnsembleMaps(ensemble.members, ensemble.config, combine)) for combine in ("median", "mean")}
+                row["realism"]["alone"] = [realism(m) for m in ensemble.members]
+                candidates = {"median": row["median"], "mean": row["mean"], **{f"member {m.config.seed}": r for m, r in zip(ensemble.members, row["alone"])}}
+                scores = {"median": row["realism"]["median"], "mean": row["realism"]["mean"],
+                          **{f"member {m.config.seed}": r for m, r in zip(ensemble.members, row["realism"]["alone"])}}
+                picked = min(scores, key=scores.get)
+                picked_member = min((k for k in scores if k.startswith("member")), key=scores.get)
+                row["pick"] = {"of_all": picked, "return": candidates[picked], "of_members": picked_member,
+                               "member_return": candidates[picked_member], "spearman": spearman(list(scores.values()), list(candidates.values()))}
             ensembles.append(row)
             print(json.dumps(row), flush=True)
     rows = []
@@ -66,7 +92,11 @@ def main() -> None:
         for subset in itertools.combinations(range(len(members)), size):
             row = {"seeds": [seeds[i] for i in subset]}
             for combine in ("median", "mean") if size > 1 else ("median",):
-                row[combine if size > 1 else "alone"] = run(EnsembleMaps([members[i] for i in subset], members[subset[0]].config, combine))
+                maps = EnsembleMaps([members[i] for i in subset], members[subset[0]].config, combine)
+                key = combine if size > 1 else "alone"
+                row[key] = run(maps)
+                if args.realism:
+                    row[f"realism {key}"] = realism(maps)
             rows.append(row)
             print(json.dumps(row), flush=True)
     summary = {}
@@ -85,9 +115,23 @@ def main() -> None:
     if ensembles:
         alone = [v for e in ensembles for v in e["alone"]]
         print(f"their {len(alone)} members alone: mean {statistics.mean(alone):.1f} +- {statistics.pstdev(alone):.1f}")
+    if args.realism and ensembles:
+        for key, label in (("return", "the pick of members, median and mean"), ("member_return", "the pick of the members")):
+            values = [e["pick"][key] for e in ensembles]
+            print(f"by realism, {label}: " + " / ".join(f"{v:.1f}" for v in values)
+                  + f"; mean {statistics.mean(values):.1f} +- {statistics.pstdev(values):.1f}")
+        best = [max(e["alone"]) for e in ensembles]
+        print(f"the best member (hindsight): mean {statistics.mean(best):.1f}")
+    if args.realism and rows:
+        scored = [(r[f"realism {k}"], r[k]) for r in rows for k in ("alone", "median", "mean") if k in r]
+        picked = min(scored)
+        print(f"over all {len(scored)} subset candidates: Spearman {spearman(*map(list, zip(*scored))):+.2f}, "
+              f"the pick returns {picked[1]:.1f} (best {max(v for _, v in scored):.1f})")
     if args.out:
         Path(args.out).write_text(json.dumps({"pair": pair.name, "runs": args.runs, "episodes": args.episodes, "eval_seed": eval_seed,
-                                              "ensembles": ensembles, "subsets": rows, "summary": summary}, indent=2))
+                                              "ensembles": ensembles, "subsets": rows, "summary": summary,
+                                              "realism": {"episodes": args.realism, "drop": args.drop, "rollout_seed": ROLLOUT_SEED}
+                                              if args.realism else None}, indent=2))
 
 
 if __name__ == "__main__":

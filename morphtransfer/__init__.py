@@ -20,7 +20,18 @@ Each robot can be given as a registered env ID, an env instance, an env factory,
 from morphtransfer.config import ActionPriorConfig, TransferConfig, load_transfer_config
 from morphtransfer.data import DatasetError, Transitions, collect
 from morphtransfer.evaluation import evaluate_transfer
-from morphtransfer.maps import CheckpointError, EnsembleMaps, FunctionMaps, Maps, TransferMaps, fit, fit_members, fit_seeds, load_maps
+from morphtransfer.maps import (
+    CheckpointError,
+    EnsembleMaps,
+    FunctionMaps,
+    Maps,
+    TransferMaps,
+    fit,
+    fit_members,
+    fit_seeds,
+    load_maps,
+    pick_by_realism,
+)
 from morphtransfer.methods import METHODS, get_method
 from morphtransfer.training import FitReport, TrainingDivergedError
 from morphtransfer.wrapper import CrossDomainTransferWrapper
@@ -49,4 +60,5 @@ __all__ = [
     "get_method",
     "load_maps",
     "load_transfer_config",
+    "pick_by_realism",
 ]

@@ -236,8 +236,8 @@ def cmd_fit(args: argparse.Namespace) -> int:
 
 
 def _rolls_out(config: TransferConfig) -> bool:
-    """Whether the fit runs the source policy (a selection criterion, chosen or recorded, rolls it out)."""
-    return any(c in ROLLOUT_CRITERIA for c in config.selection.scored)
+    """Whether the fit runs the source policy (a selection criterion, chosen or recorded, or an ensemble's pick rolls it out)."""
+    return any(c in ROLLOUT_CRITERIA for c in config.selection.scored) or config.ensemble.pick != "none"
 
 
 def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], data: list, outs: list[Path], policy=None):
@@ -269,6 +269,10 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
             chosen = [m.selection.get("chosen", {}).get("step") for m in maps.members]
             print(f"wrote {out} (seed {maps.config.seed}: the {maps.combine} of {len(member_seeds)} members, seeds "
                   f"{member_seeds[0]}-{member_seeds[-1]}, by {maps.config.selection.criterion} at steps {chosen})")
+            pick = maps.selection["ensemble"].get("pick")
+            if pick:
+                print(f"  picked by {pick['by']}: {pick['chosen']} acts (the {maps.combine} scored {pick['combine_score']:.3f}, "
+                      f"the members {', '.join(f'{x:.3f}' for x in pick['member_scores'])}; no reward read)")
         else:
             print(f"wrote {out} (seed {maps.config.seed}; selection: {maps.selection})")
     print(f"fit of {len(members)} seed(s) in {seconds:.0f} s" + (f" ({len(reports)} members)" if len(reports) > len(members) else ""))

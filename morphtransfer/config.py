@@ -544,6 +544,8 @@ class RoundsConfig:
 
 #: how an ensemble's members' outputs become one (:attr:`EnsembleConfig.combine`)
 ENSEMBLE_COMBINE = ("median", "mean")
+#: how an ensemble may choose what acts (:attr:`EnsembleConfig.pick`)
+ENSEMBLE_PICK = ("none", "realism")
 
 
 @dataclass
@@ -558,14 +560,25 @@ class EnsembleConfig:
     and a source action to the ``combine`` of the members' H(x, a) at that x (for a method
     whose action maps are the joint table, the table). No reward is read: it is a way to
     spend K fits without having to tell a good seed from a bad one.
+
+    ``pick``: ``"none"`` (the combine acts) or ``"realism"``: after the fit, the combine
+    and each member alone are scored by state realism
+    (:func:`morphtransfer.evaluation.state_realism`, the source policy run through them in
+    the target for ``selection.realism_episodes`` episodes, ``selection.realism_drop``
+    left out; no reward read) and the lowest acts (:func:`morphtransfer.maps.pick_by_realism`).
+    It needs the source policy at fit time.
     """
 
     members: int = 1
     combine: str = "median"
+    pick: str = "none"
 
     def __post_init__(self) -> None:
         _check_range("ensemble.members", self.members, 1)
         _check_choice("ensemble.combine", self.combine, ENSEMBLE_COMBINE)
+        _check_choice("ensemble.pick", self.pick, ENSEMBLE_PICK)
+        if self.pick != "none" and self.members == 1:
+            raise ValueError(f"ensemble.pick={self.pick!r} chooses among an ensemble's members; it needs ensemble.members > 1")
 
     def member_seeds(self, seed: int) -> list[int]:
         """The seeds of run seed ``seed``'s members."""

@@ -229,11 +229,14 @@ class EnsembleMaps:
         members: the members' :class:`TransferMaps` (each its own seed, data and normalisers).
         config: the run's config (its seed is the run seed; the members' configs have theirs).
         combine: ``"median"`` or ``"mean"``.
-        selection: the run's criterion and each member's selection.
+        chosen: ``None`` (the combine acts) or the index of the one member that acts alone,
+            as a pick by a reward-free score chose it (:func:`pick_by_realism`); the other
+            members are kept, so the file still holds the whole ensemble.
+        selection: the run's criterion and each member's selection (and the pick's scores).
     """
 
     def __init__(self, members: Sequence[TransferMaps], config: TransferConfig, combine: str | None = None,
-                 selection: Mapping[str, Any] | None = None):
+                 selection: Mapping[str, Any] | None = None, chosen: int | None = None):
         members = list(members)
         if not members:
             raise ValueError("an EnsembleMaps needs at least one member")
@@ -246,6 +249,9 @@ class EnsembleMaps:
                     raise ValueError(f"ensemble members with different {name}: {getattr(first, name)} and {getattr(m, name)}")
         self.members, self.config = members, config
         self.combine = EnsembleConfig(len(members), combine or config.ensemble.combine).combine  # checked as the config's
+        if chosen is not None and not (isinstance(chosen, int) and 0 <= chosen < len(members)):
+            raise ValueError(f"chosen must be None or a member's index 0-{len(members) - 1}, got {chosen!r}")
+        self.chosen = chosen
         self.observation_space, self.action_space = first.observation_space, first.action_space
         self.target_observation_space, self.target_action_space = first.target_observation_space, first.target_action_space
         self.selection: dict[str, Any] = dict(selection or {
@@ -262,20 +268,25 @@ class EnsembleMaps:
         stacked = np.stack(values)
         return np.median(stacked, axis=0) if self.combine == "median" else stacked.mean(axis=0)
 
+    @property
+    def acting(self) -> list[TransferMaps]:
+        """The members whose translations are combined: all of them, or the chosen one alone."""
+        return self.members if self.chosen is None else [self.members[self.chosen]]
+
     def translate_observation(self, target_obs: np.ndarray) -> np.ndarray:
-        """x: the combine of the members' G(y) in raw source units (one observation or a batch)."""
-        x = self._combined([m.translate_observation(target_obs) for m in self.members])
+        """x: the combine of the acting members' G(y) in raw source units (one observation or a batch)."""
+        x = self._combined([m.translate_observation(target_obs) for m in self.acting])
         return x.astype(self.observation_space.dtype)
 
     def translate_action(self, source_obs: np.ndarray, source_action: np.ndarray, generator: torch.Generator | None = None) -> np.ndarray:
-        """u: the combine of the members' H(x, a) (each member's mean, or its sample drawn with ``generator``)."""
-        u = self._combined([m.translate_action(source_obs, source_action, generator) for m in self.members])
+        """u: the combine of the acting members' H(x, a) (each member's mean, or its sample drawn with ``generator``)."""
+        u = self._combined([m.translate_action(source_obs, source_action, generator) for m in self.acting])
         return np.clip(u, self.target_action_space.low, self.target_action_space.high).astype(self.target_action_space.dtype)
 
     def save(self, path: str | Path) -> Path:
         """Write every member, the run's config and the combine rule to one versioned file (atomically)."""
         return _save_payload({"format": ENSEMBLE_FORMAT, "version": ENSEMBLE_VERSION, "config": to_dict(self.config),
-                              "combine": self.combine, "selection": self.selection,
+                              "combine": self.combine, "chosen": self.chosen, "selection": self.selection,
                               "members": [m.payload() for m in self.members]}, path)
 
     @classmethod
@@ -292,7 +303,8 @@ class EnsembleMaps:
                                   f"(found {(payload.get('format'), payload.get('version'))})")
         members = [TransferMaps.from_payload(m, f"{path} (member {k})", target_env, device) for k, m in enumerate(payload["members"])]
         try:
-            return cls(members, transfer_config_from_dict(payload["config"]), payload["combine"], payload.get("selection"))
+            return cls(members, transfer_config_from_dict(payload["config"]), payload["combine"], payload.get("selection"),
+                       payload.get("chosen"))
         except (KeyError, ValueError) as exc:
             raise CheckpointError(f"{path}: not a consistent ensemble ({exc})") from exc
 
@@ -451,6 +463,12 @@ def fit_seeds(
                            progress=progress, device=device)
     if init is not None:
         raise ValueError(f"init maps start one fit; ensemble.members={k} makes {k}")
+    pick_envs = None
+    if base.ensemble.pick != "none":  # checked before any data is collected
+        if policy is None:
+            raise ValueError(f"ensemble.pick={base.ensemble.pick!r} runs the source policy through the candidates; give fit(policy=...)")
+        first = {role: as_domain(d[0] if isinstance(d, (list, tuple)) else d, role) for d, role in ((source, "source"), (target, "target"))}
+        pick_envs = (first["source"].make_env("source"), first["target"].make_env("target"))
     # every member of every ensemble in one batched fit; a member is a single fit of its own seed (distinct for distinct run seeds)
     member_configs = [c for s in seeds for c in ensemble_member_configs(dataclasses.replace(base, seed=s))]
     fitted = fit_members(_repeat_each(source, "source", len(seeds), k), _repeat_each(target, "target", len(seeds), k),
@@ -460,7 +478,10 @@ def fit_seeds(
         group = fitted[i * k:(i + 1) * k]
         reports = [r for _, r in group]
         report = FitReport(throughput=reports[0].throughput, members=reports)
-        out.append((EnsembleMaps([m for m, _ in group], dataclasses.replace(base, seed=s)), report))
+        ensemble = EnsembleMaps([m for m, _ in group], dataclasses.replace(base, seed=s))
+        if pick_envs is not None:
+            ensemble = pick_by_realism(ensemble, policy, *pick_envs)
+        out.append((ensemble, report))
     return out
 
 
@@ -620,10 +641,10 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
     against the source policy's own (no reward read); ``"closed-loop"``: the closed-loop
     effect error on the same episodes (no reward read). All use episodes the evaluation never does.
     """
-    from morphtransfer.evaluation import evaluate_transfer, state_realism, visited_states
+    from morphtransfer.evaluation import evaluate_transfer
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
-    sel, rollout_seed = config.selection, config.eval.seed + 7919
+    sel, rollout_seed = config.selection, rollout_seed_of(config)
     scorers: dict[str, Callable[[int, TransferModel], float]] = {}
     if "target-return" in criteria:
         make_env = target.env_factory()
@@ -636,13 +657,10 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
 
         scorers["target-return"] = negated_return
     if "realism" in criteria:
-        # the source policy's own states, once: what translated states should look like
-        source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=rollout_seed)
+        realism_of = realism_scorer(config, policy, source_env, target_env)
 
         def realism(k: int, member: TransferModel) -> float:
-            scored = CrossDomainTransferWrapper(target_env, maps_of(k, member))  # no reward is read
-            translated = visited_states(scored, policy, episodes=sel.realism_episodes, seed=rollout_seed)
-            return state_realism(translated, source_states, drop=sel.realism_drop or None)
+            return realism_of(maps_of(k, member))
 
         scorers["realism"] = realism
     if "closed-loop" in criteria:
@@ -653,6 +671,54 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
 
         scorers["closed-loop"] = closed_loop
     return scorers
+
+
+def rollout_seed_of(config: TransferConfig) -> int:
+    """The first episode seed of the rollout scores: apart from the evaluation's, the same for every seed and member."""
+    return config.eval.seed + 7919
+
+
+def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, target_env: gym.Env) -> Callable[[Any], float]:
+    """``maps -> score``: the state realism of ``maps``' translated states (lower is better; no reward is read).
+
+    The source policy runs once in ``source_env`` for its own states, then through each
+    scored maps in ``target_env`` (:class:`~morphtransfer.wrapper.CrossDomainTransferWrapper`),
+    ``config.selection.realism_episodes`` episodes from the same seeds, so that scores of
+    different maps compare; ``selection.realism_drop`` is left out
+    (:func:`~morphtransfer.evaluation.state_realism`).
+    """
+    from morphtransfer.evaluation import state_realism, visited_states
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    sel, seed = config.selection, rollout_seed_of(config)
+    source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=seed)  # once: what translations should look like
+
+    def score(maps: Any) -> float:
+        translated = visited_states(CrossDomainTransferWrapper(target_env, maps), policy, episodes=sel.realism_episodes, seed=seed)
+        return state_realism(translated, source_states, drop=sel.realism_drop or None)
+
+    return score
+
+
+def pick_by_realism(ensemble: EnsembleMaps, policy: Any, source_env: gym.Env, target_env: gym.Env) -> EnsembleMaps:
+    """The ensemble with what acts chosen by state realism: its combine, or one member alone.
+
+    The combine of all members and each member alone are scored by :func:`realism_scorer`
+    with the ensemble's config (the same episodes for each; no reward is read); the lowest
+    acts (a tie goes to the combine). Returns a new :class:`EnsembleMaps` of the same
+    members with :attr:`~EnsembleMaps.chosen` set, and the scores under
+    ``selection["ensemble"]["pick"]``; ``ensemble`` is not changed.
+    """
+    score = realism_scorer(ensemble.config, policy, source_env, target_env)
+    combined = score(EnsembleMaps(ensemble.members, ensemble.config, ensemble.combine))
+    alone = [score(m) for m in ensemble.members]
+    best = int(np.argmin(alone))
+    chosen = None if combined <= alone[best] else best
+    selection = copy.deepcopy(ensemble.selection)
+    selection.setdefault("ensemble", {})["pick"] = {
+        "by": "realism", "combine_score": combined, "member_scores": alone,
+        "chosen": ensemble.combine if chosen is None else f"member {ensemble.members[chosen].config.seed}"}
+    return EnsembleMaps(ensemble.members, ensemble.config, ensemble.combine, selection, chosen)
 
 
 Fitted = tuple["TransferMaps", FitReport]
@@ -763,5 +829,5 @@ def _check_init(init: TransferMaps, spaces: tuple[tuple[gym.spaces.Box, gym.spac
         check_dims((mine[0].shape[0], mine[1].shape[0]), given, f"the init maps' {role}", f"the {role}")
 
 
-__all__ = ["CheckpointError", "Domain", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "fit_members", "fit_seeds",
-           "resolve_config"]
+__all__ = ["CheckpointError", "Domain", "EnsembleMaps", "FunctionMaps", "Maps", "TransferMaps", "Transitions", "fit", "fit_members",
+           "fit_seeds", "load_maps", "pick_by_realism", "realism_scorer", "resolve_config"]

@@ -152,11 +152,15 @@ def test_an_ensembles_collected_data_is_each_members_in_fit(tmp_path, capsys):
     sets = [*SETS, "--set", "ensemble.members=2", "--seed", "1"]
     assert main(["collect", "pointmass-linear", "--out", str(tmp_path / "data"), *sets]) == 0
     assert sorted(p.name for p in (tmp_path / "data").iterdir()) == ["member2", "member3"]
-    assert main(["fit", "pointmass-linear", "--data", str(tmp_path / "data"), "--out", str(tmp_path / "m.pt"), *sets]) == 0
+    assert main(["fit", "pointmass-linear", "--data", str(tmp_path / "data"), "--out", str(tmp_path / "m.pt"), *sets,
+                 "--set", "ensemble.pick=realism", "--set", "selection.realism_episodes=1"]) == 0
     from morphtransfer import load_maps
     from morphtransfer.data import Transitions
 
     maps = load_maps(tmp_path / "m.pt")
+    pick = maps.selection["ensemble"]["pick"]  # the fit ran the source policy through the candidates
+    assert pick["by"] == "realism" and len(pick["member_scores"]) == 2
+    assert f"picked by realism: {pick['chosen']} acts" in capsys.readouterr().out
     for member, seed in zip(maps.members, (2, 3)):  # each member normalised by its own dataset
         own = Transitions.load(tmp_path / "data" / f"member{seed}" / "source.npz")
         assert member.config.seed == seed

@@ -10,9 +10,20 @@ import pytest
 import torch
 from gymnasium.utils.env_checker import check_env
 
-from morphtransfer import CheckpointError, CrossDomainTransferWrapper, EnsembleMaps, TransferMaps, fit, fit_seeds, load_maps
+from morphtransfer import (
+    CheckpointError,
+    CrossDomainTransferWrapper,
+    EnsembleMaps,
+    TransferMaps,
+    fit,
+    fit_seeds,
+    load_maps,
+    pick_by_realism,
+)
 from morphtransfer.config import EnsembleConfig
 from morphtransfer.data import Normalizer
+from morphtransfer.evaluation import state_realism, visited_states
+from morphtransfer_envs.synthetic import PointMassController
 from tests.helpers import SOURCE_ID, TARGET_ID, spaces, tiny_config
 
 Y = np.random.default_rng(0).normal(size=(9, 6)).astype(np.float32)  # target observations of the synthetic pair
@@ -35,6 +46,10 @@ def test_ensemble_config_is_checked_and_its_members_do_not_overlap():
         EnsembleConfig(combine="max")
     with pytest.raises(ValueError, match="ensemble.combine"):
         tiny_config("ensemble.members=3", "ensemble.combine=vote")  # at load, before any work
+    with pytest.raises(ValueError, match="ensemble.pick"):
+        tiny_config("ensemble.members=3", "ensemble.pick=best")
+    with pytest.raises(ValueError, match="ensemble.pick='realism' chooses among an ensemble's members"):
+        tiny_config("ensemble.pick=realism")  # one fit: nothing to choose among
     config = EnsembleConfig(members=3)
     assert config.member_seeds(0) == [0, 1, 2] and config.member_seeds(2) == [6, 7, 8]
     assert not set(config.member_seeds(1)) & set(config.member_seeds(2))
@@ -137,3 +152,39 @@ def test_fit_returns_an_ensemble_that_runs_through_the_wrapper(tmp_path):
     np.testing.assert_allclose(obs, np.mean([m.translate_observation(info["target_obs"]) for m in maps.members], axis=0), rtol=1e-5)
     with pytest.raises(ValueError, match="init maps start one fit"):
         fit(SOURCE_ID, TARGET_ID, config=tiny_config("ensemble.members=2"), init=maps.members[0], progress=False)
+
+
+def test_a_chosen_member_acts_alone_and_is_saved_with_the_whole_ensemble(tmp_path):
+    members = [untrained(s) for s in (0, 1, 2)]
+    ensemble = EnsembleMaps(members, members[0].config, chosen=1)
+    np.testing.assert_array_equal(ensemble.translate_observation(Y), members[1].translate_observation(Y))
+    x = members[1].translate_observation(Y)
+    np.testing.assert_allclose(ensemble.translate_action(x, A), members[1].translate_action(x, A), rtol=1e-6)
+    loaded = load_maps(ensemble.save(tmp_path / "e.pt"))
+    assert loaded.chosen == 1 and len(loaded.members) == 3
+    np.testing.assert_array_equal(loaded.translate_observation(Y), ensemble.translate_observation(Y))
+    for bad in (3, -1, "1"):
+        with pytest.raises(ValueError, match="member's index 0-2"):
+            EnsembleMaps(members, members[0].config, chosen=bad)
+
+
+def test_fit_with_a_realism_pick_keeps_the_lowest_scoring_candidate_and_reads_no_reward():
+    torch.set_num_threads(1)
+    config = tiny_config("ensemble.members=3", "ensemble.pick=realism", "selection.realism_episodes=2")
+    with pytest.raises(ValueError, match="ensemble.pick='realism' runs the source policy"):
+        fit(SOURCE_ID, TARGET_ID, config=config, progress=False)  # before any data is collected
+    policy = PointMassController()
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, seed=1, policy=policy, progress=False)
+    pick = maps.selection["ensemble"]["pick"]
+    assert pick["by"] == "realism" and len(pick["member_scores"]) == 3 and len(report.members) == 3
+    scores = [pick["combine_score"], *pick["member_scores"]]
+    assert maps.chosen == (None if pick["combine_score"] <= min(pick["member_scores"]) else int(np.argmin(pick["member_scores"])))
+    assert pick["chosen"] == ("median" if maps.chosen is None else f"member {maps.members[maps.chosen].config.seed}")
+    # scored again from the same episodes, what acts gives the lowest of the scores
+    seed = config.eval.seed + 7919
+    own = visited_states(gym.make(SOURCE_ID), policy, episodes=2, seed=seed)
+    again = state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=2, seed=seed), own)
+    assert again == pytest.approx(min(scores), rel=1e-5)
+    assert not maps.selection["uses_target_reward"]
+    # the pick is a new ensemble: picking again from the same members gives the same choice
+    assert pick_by_realism(EnsembleMaps(maps.members, maps.config), policy, gym.make(SOURCE_ID), gym.make(TARGET_ID)).chosen == maps.chosen

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -40,6 +42,24 @@ def with_true_state_maps(synthetic_data):
     init.model.F, init.model.G = true_state_maps(find_linear_env(target_env), source.normalizer, target.normalizer)
     maps, _ = fit(source, target, config=config, init=init, progress=False)
     return CrossDomainTransferWrapper(target_env, maps)
+
+
+def test_a_realism_pick_finds_the_recovered_member_among_untrained_ones(with_true_state_maps, synthetic_data):
+    """Known answer: of an ensemble of two untrained members and the recovered maps, state realism picks the recovered
+    maps to act alone; of three copies of them, the scores tie and the combine acts."""
+    from morphtransfer import EnsembleMaps, pick_by_realism
+
+    source, target = synthetic_data
+    good = with_true_state_maps.maps
+    config = dataclasses.replace(good.config, selection=dataclasses.replace(good.config.selection, realism_episodes=2))
+    wrong = [untrained_maps(dataclasses.replace(good.config, seed=s), source, target) for s in (5, 6)]
+    envs = gym.make(SOURCE_ID), gym.make(TARGET_ID)
+    picked = pick_by_realism(EnsembleMaps([wrong[0], good, wrong[1]], config), PointMassController(), *envs)
+    scores = picked.selection["ensemble"]["pick"]
+    assert picked.chosen == 1, scores
+    assert scores["member_scores"][1] < 0.5 * min(scores["member_scores"][0], scores["member_scores"][2], scores["combine_score"])
+    same = pick_by_realism(EnsembleMaps([good, good, good], config), PointMassController(), *envs)
+    assert same.chosen is None and same.selection["ensemble"]["pick"]["chosen"] == "median"
 
 
 def test_effect_loss_recovers_the_action_map(with_true_state_maps, synthetic_data):
