@@ -12,15 +12,18 @@ in the target for ``--episodes`` episodes from the config's evaluation seed. No 
 read in making the ensembles; the returns are the evaluation.
 
 With ``--realism EPISODES`` every candidate (a member alone, the median, the mean) also
-gets the state-realism score of its translations (the reward-free score of
-``selection_study.py``, on that many episodes of each policy from seed 30000, the
-coordinates left out), and each saved ensemble's pick (the candidate with the lowest
-score) is reported against its members' mean and best.
+gets the state-realism score of its translations, as ``ensemble.pick: realism`` computes
+it (:func:`morphtransfer.maps.realism_scorer`: that many episodes of each policy from the
+config's rollout seed, ``selection.realism_drop`` left out), and each saved ensemble's
+pick is reported against its members' mean and best: the member ``ensemble.pick:
+realism`` lets act (the lowest-scoring member), and for comparison the lowest of the
+members and the median, and of all candidates with the mean among them.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import json
 import statistics
@@ -28,11 +31,12 @@ from pathlib import Path
 
 import gymnasium as gym
 import torch
-from selection_study import ROLLOUT_SEED, spearman
+from selection_study import spearman
 
 import morphtransfer_envs
 from morphtransfer import CrossDomainTransferWrapper, EnsembleMaps, TransferMaps, load_maps
-from morphtransfer.evaluation import evaluate_transfer, state_realism, visited_states
+from morphtransfer.evaluation import evaluate_transfer
+from morphtransfer.maps import realism_scorer, rollout_seed_of
 from morphtransfer.zoo import load_policy
 
 
@@ -45,7 +49,6 @@ def main() -> None:
     parser.add_argument("--out", help="write the returns to this JSON file")
     parser.add_argument("--realism", type=int, default=0, metavar="EPISODES",
                         help="also score every candidate by state realism on this many episodes, and pick by it")
-    parser.add_argument("--drop", type=int, nargs="*", default=[0, 1], help="source dims the realism score leaves out")
     args = parser.parse_args()
     torch.set_num_threads(1)
     pair = morphtransfer_envs.get_pair(args.pair)
@@ -60,11 +63,9 @@ def main() -> None:
         return evaluate_transfer(CrossDomainTransferWrapper(env, maps), policy, episodes=args.episodes, seed=eval_seed,
                                  progress=False)["return_mean"]
 
-    source_states = visited_states(gym.make(pair.source_id), policy, episodes=args.realism, seed=ROLLOUT_SEED) if args.realism else None
-
-    def realism(maps) -> float:
-        translated = visited_states(CrossDomainTransferWrapper(env, maps), policy, episodes=args.realism, seed=ROLLOUT_SEED)
-        return state_realism(translated, source_states, drop=args.drop or None)
+    config = loaded[0].config
+    config = dataclasses.replace(config, selection=dataclasses.replace(config.selection, realism_episodes=max(args.realism, 1)))
+    realism = realism_scorer(config, policy, gym.make(pair.source_id), env) if args.realism else None
 
     ensembles = []
     for path, ensemble in zip(args.runs, loaded):
@@ -81,13 +82,17 @@ def main() -> None:
                           **{f"member {m.config.seed}": r for m, r in zip(ensemble.members, row["realism"]["alone"])}}
                 picked = min(scores, key=scores.get)
                 picked_member = min((k for k in scores if k.startswith("member")), key=scores.get)
-                row["pick"] = {"of_all": picked, "return": candidates[picked], "of_members": picked_member,
-                               "member_return": candidates[picked_member], "spearman": spearman(list(scores.values()), list(candidates.values()))}
+                # ensemble.pick=realism lets the lowest-scoring member act; the median as a candidate too, for comparison
+                with_median = "median" if scores["median"] <= scores[picked_member] else picked_member
+                row["pick"] = {"of_members": picked_member, "member_return": candidates[picked_member],
+                               "with_median": with_median, "with_median_return": candidates[with_median],
+                               "of_all": picked, "return": candidates[picked],
+                               "spearman": spearman(list(scores.values()), list(candidates.values()))}
             ensembles.append(row)
             print(json.dumps(row), flush=True)
     rows = []
     for size in (int(s) for s in args.sizes.split(",")):
-        if size > len(members):
+        if not 1 <= size <= len(members):  # a pool of single fits only (0: none)
             continue
         for subset in itertools.combinations(range(len(members)), size):
             row = {"seeds": [seeds[i] for i in subset]}
@@ -116,7 +121,8 @@ def main() -> None:
         alone = [v for e in ensembles for v in e["alone"]]
         print(f"their {len(alone)} members alone: mean {statistics.mean(alone):.1f} +- {statistics.pstdev(alone):.1f}")
     if args.realism and ensembles:
-        for key, label in (("return", "the pick of members, median and mean"), ("member_return", "the pick of the members")):
+        for key, label in (("member_return", "ensemble.pick, the pick of the members"), ("with_median_return", "the pick of the members and the median"),
+                           ("return", "the pick of members, median and mean")):
             values = [e["pick"][key] for e in ensembles]
             print(f"by realism, {label}: " + " / ".join(f"{v:.1f}" for v in values)
                   + f"; mean {statistics.mean(values):.1f} +- {statistics.pstdev(values):.1f}")
@@ -130,8 +136,9 @@ def main() -> None:
     if args.out:
         Path(args.out).write_text(json.dumps({"pair": pair.name, "runs": args.runs, "episodes": args.episodes, "eval_seed": eval_seed,
                                               "ensembles": ensembles, "subsets": rows, "summary": summary,
-                                              "realism": {"episodes": args.realism, "drop": args.drop, "rollout_seed": ROLLOUT_SEED}
-                                              if args.realism else None}, indent=2))
+                                              "realism": {"episodes": args.realism, "drop": config.selection.realism_drop,
+                                                          "rollout_seed": rollout_seed_of(config)} if args.realism else None},
+                                             indent=2))
 
 
 if __name__ == "__main__":

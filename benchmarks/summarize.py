@@ -158,6 +158,47 @@ def ensembles_table() -> list[str]:
     return out
 
 
+def _pick_rows(r: dict) -> list[tuple[str, list[dict]]]:
+    """Each group of ensembles of an ensemble study with realism scores, as (label, [one dict an ensemble]): the return of
+    the member realism ranks first (what ``ensemble.pick: realism`` lets act), of the lowest of the members and the
+    median, of the median, of each member, and every candidate's (score, return)."""
+    groups: dict[str, list[dict]] = {}
+    alone = {s["seeds"][0]: (s["realism alone"], s["alone"]) for s in r["subsets"] if len(s["seeds"]) == 1}
+    found = [(f"every {len(s['seeds'])} of {len(alone)} fits", (s["realism median"], s["median"]), [alone[k] for k in s["seeds"]],
+              (s["realism mean"], s["mean"])) for s in r["subsets"] if len(s["seeds"]) > 1]
+    found += [(f"{len(r['ensembles'])} ensembles of {len(e['members'])} (run seeds)", (e["realism"]["median"], e["median"]),
+               list(zip(e["realism"]["alone"], e["alone"])), (e["realism"]["mean"], e["mean"])) for e in r["ensembles"]]
+    for label, median, members, mean in found:
+        groups.setdefault(label, []).append({"pick": min(members)[1], "with_median": min([median, *members])[1], "median": median[1],
+                                             "members": [v for _, v in members], "scored": [median, *members, mean]})
+    return list(groups.items())
+
+
+def ensemble_picks_table() -> list[str]:
+    """``ensemble.pick: realism`` measured on saved fits (``ensemble_study.py --realism``): per group of ensembles, the
+    return of the member the pick lets act against the median and the members (mean and best in hindsight)."""
+    from selection_study import spearman
+
+    out = ["| pair | fits | ensembles | `ensemble.pick: realism` | pick of the members and the median | the median | "
+           "members alone (mean) | best member (hindsight) | Spearman, score vs return (candidates) |", "|---|---|---|---|---|---|---|---|---|"]
+    for path in sorted((RESULTS / "ensembles").glob("*.json")):
+        r = json.loads(path.read_text())
+        if not r.get("realism"):
+            continue
+        fits = path.stem.removeprefix(r["pair"] + "-")
+        for label, group in _pick_rows(r):
+            def mean(key: str, group: list[dict] = group) -> float:
+                return statistics.mean(g[key] for g in group)
+
+            per = (" (" + " / ".join(f"{g['pick']:.1f}" for g in group) + ")") if 1 < len(group) <= 5 else ""
+            scored = [x for g in group for x in g["scored"]]
+            rho = spearman([a for a, _ in scored], [b for _, b in scored])
+            out.append(f"| {r['pair']} | {fits} | {label} | **{mean('pick'):.1f}**{per} | {mean('with_median'):.1f} | {mean('median'):.1f} | "
+                       f"{statistics.mean(v for g in group for v in g['members']):.1f} | {statistics.mean(max(g['members']) for g in group):.1f} | "
+                       f"{rho:+.2f} ({len(scored)}) |")
+    return out
+
+
 def batched_table() -> list[str]:
     """The batched K-seed runs (``results/batched/*``): per seed and over seeds, with the action prior each used."""
     out = ["| run | pair | action prior | per-seed mean returns | mean ± std over seeds | evaluation envs | fit time |",
@@ -395,7 +436,7 @@ def table3_table() -> list[str]:
     return rows
 
 
-TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": dcc_minutes_table, "ensembles": ensembles_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
+TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": dcc_minutes_table, "ensembles": ensembles_table, "ensemble_picks": ensemble_picks_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
           **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC}}
 FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md",
          RESULTS / "dcc-minutes" / "README.md", RESULTS / "ensembles" / "README.md"]

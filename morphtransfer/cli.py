@@ -271,8 +271,9 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
                   f"{member_seeds[0]}-{member_seeds[-1]}, by {maps.config.selection.criterion} at steps {chosen})")
             pick = maps.selection["ensemble"].get("pick")
             if pick:
-                print(f"  picked by {pick['by']}: {pick['chosen']} acts (the {maps.combine} scored {pick['combine_score']:.3f}, "
-                      f"the members {', '.join(f'{x:.3f}' for x in pick['member_scores'])}; no reward read)")
+                print(f"  picked by {pick['by']}: {pick['chosen']} acts alone (the members scored "
+                      f"{', '.join(f'{x:.3f}' for x in pick['member_scores'])}, their {maps.combine} {pick['combine_score']:.3f}; "
+                      "no reward read)")
         else:
             print(f"wrote {out} (seed {maps.config.seed}; selection: {maps.selection})")
     print(f"fit of {len(members)} seed(s) in {seconds:.0f} s" + (f" ({len(reports)} members)" if len(reports) > len(members) else ""))

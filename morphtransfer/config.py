@@ -561,12 +561,11 @@ class EnsembleConfig:
     whose action maps are the joint table, the table). No reward is read: it is a way to
     spend K fits without having to tell a good seed from a bad one.
 
-    ``pick``: ``"none"`` (the combine acts) or ``"realism"``: after the fit, the combine
-    and each member alone are scored by state realism
-    (:func:`morphtransfer.evaluation.state_realism`, the source policy run through them in
-    the target for ``selection.realism_episodes`` episodes, ``selection.realism_drop``
-    left out; no reward read) and the lowest acts (:func:`morphtransfer.maps.pick_by_realism`).
-    It needs the source policy at fit time.
+    ``pick``: ``"none"`` (the combine acts) or ``"realism"``: after the fit, each member
+    is scored by state realism (:func:`morphtransfer.evaluation.state_realism`, the source
+    policy run through it in the target for ``selection.realism_episodes`` episodes,
+    ``selection.realism_drop`` left out; no reward read) and the lowest acts alone
+    (:func:`morphtransfer.maps.pick_by_realism`). It needs the source policy at fit time.
     """
 
     members: int = 1

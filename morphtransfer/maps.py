@@ -701,23 +701,23 @@ def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, tar
 
 
 def pick_by_realism(ensemble: EnsembleMaps, policy: Any, source_env: gym.Env, target_env: gym.Env) -> EnsembleMaps:
-    """The ensemble with what acts chosen by state realism: its combine, or one member alone.
+    """The ensemble with the one member that state realism ranks first acting alone.
 
-    The combine of all members and each member alone are scored by :func:`realism_scorer`
-    with the ensemble's config (the same episodes for each; no reward is read); the lowest
-    acts (a tie goes to the combine). Returns a new :class:`EnsembleMaps` of the same
-    members with :attr:`~EnsembleMaps.chosen` set, and the scores under
+    Each member is scored by :func:`realism_scorer` with the ensemble's config (the same
+    episodes for each; no reward is read), and the lowest acts. The combine is scored too
+    and recorded, but is not a candidate: the median of several translations scores as
+    realistic as the best member's even where it does worse (results/ensembles/), so the
+    score compares members with members. Returns a new :class:`EnsembleMaps` of the same
+    members with :attr:`~EnsembleMaps.chosen` set and the scores under
     ``selection["ensemble"]["pick"]``; ``ensemble`` is not changed.
     """
     score = realism_scorer(ensemble.config, policy, source_env, target_env)
-    combined = score(EnsembleMaps(ensemble.members, ensemble.config, ensemble.combine))
     alone = [score(m) for m in ensemble.members]
-    best = int(np.argmin(alone))
-    chosen = None if combined <= alone[best] else best
+    chosen = int(np.argmin(alone))
     selection = copy.deepcopy(ensemble.selection)
     selection.setdefault("ensemble", {})["pick"] = {
-        "by": "realism", "combine_score": combined, "member_scores": alone,
-        "chosen": ensemble.combine if chosen is None else f"member {ensemble.members[chosen].config.seed}"}
+        "by": "realism", "member_scores": alone, "chosen": f"member {ensemble.members[chosen].config.seed}",
+        "combine_score": score(EnsembleMaps(ensemble.members, ensemble.config, ensemble.combine))}
     return EnsembleMaps(ensemble.members, ensemble.config, ensemble.combine, selection, chosen)
 
 

@@ -177,10 +177,10 @@ def test_fit_with_a_realism_pick_keeps_the_lowest_scoring_candidate_and_reads_no
     maps, report = fit(SOURCE_ID, TARGET_ID, config=config, seed=1, policy=policy, progress=False)
     pick = maps.selection["ensemble"]["pick"]
     assert pick["by"] == "realism" and len(pick["member_scores"]) == 3 and len(report.members) == 3
-    scores = [pick["combine_score"], *pick["member_scores"]]
-    assert maps.chosen == (None if pick["combine_score"] <= min(pick["member_scores"]) else int(np.argmin(pick["member_scores"])))
-    assert pick["chosen"] == ("median" if maps.chosen is None else f"member {maps.members[maps.chosen].config.seed}")
-    # scored again from the same episodes, what acts gives the lowest of the scores
+    scores = pick["member_scores"]
+    assert maps.chosen == int(np.argmin(scores)) and pick["chosen"] == f"member {maps.members[maps.chosen].config.seed}"
+    assert np.isfinite(pick["combine_score"])  # recorded, not a candidate
+    # scored again from the same episodes, the member that acts gives the lowest of the scores
     seed = config.eval.seed + 7919
     own = visited_states(gym.make(SOURCE_ID), policy, episodes=2, seed=seed)
     again = state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=2, seed=seed), own)

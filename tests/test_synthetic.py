@@ -46,7 +46,7 @@ def with_true_state_maps(synthetic_data):
 
 def test_a_realism_pick_finds_the_recovered_member_among_untrained_ones(with_true_state_maps, synthetic_data):
     """Known answer: of an ensemble of two untrained members and the recovered maps, state realism picks the recovered
-    maps to act alone; of three copies of them, the scores tie and the combine acts."""
+    maps to act alone, with a score far below the others' and their median's."""
     from morphtransfer import EnsembleMaps, pick_by_realism
 
     source, target = synthetic_data
@@ -58,8 +58,7 @@ def test_a_realism_pick_finds_the_recovered_member_among_untrained_ones(with_tru
     scores = picked.selection["ensemble"]["pick"]
     assert picked.chosen == 1, scores
     assert scores["member_scores"][1] < 0.5 * min(scores["member_scores"][0], scores["member_scores"][2], scores["combine_score"])
-    same = pick_by_realism(EnsembleMaps([good, good, good], config), PointMassController(), *envs)
-    assert same.chosen is None and same.selection["ensemble"]["pick"]["chosen"] == "median"
+    assert scores["chosen"] == f"member {good.config.seed}"
 
 
 def test_effect_loss_recovers_the_action_map(with_true_state_maps, synthetic_data):
