@@ -126,7 +126,12 @@ def dcc_minutes_table() -> list[str]:
     for f in sorted((RESULTS / "dcc-minutes").glob("*-seed*/results.json")):
         r = json.loads(f.read_text())
         ensemble = r.get("ensemble")  # an ensemble's row names its combine and members
-        method = r["method"] if not ensemble else f"{r['method']}, {ensemble['combine']} of {len(ensemble['seeds'])}"
+        if not ensemble:
+            method = r["method"]
+        elif ensemble.get("pick"):  # one member acts, the one a reward-free score ranked first
+            method = f"{r['method']}, the {ensemble['pick']['by']} pick of {len(ensemble['seeds'])}"
+        else:
+            method = f"{r['method']}, {ensemble['combine']} of {len(ensemble['seeds'])}"
         runs[(r["pair"], method, r["seed"])] = r
     if not runs:
         return ["(no runs)"]
@@ -191,7 +196,7 @@ def ensemble_picks_table() -> list[str]:
                 return statistics.mean(g[key] for g in group)
 
             per = (" (" + " / ".join(f"{g['pick']:.1f}" for g in group) + ")") if 1 < len(group) <= 5 else ""
-            scored = [x for g in group for x in g["scored"]]
+            scored = sorted({x for g in group for x in g["scored"]})  # a fit in several subsets counts once
             rho = spearman([a for a, _ in scored], [b for _, b in scored])
             out.append(f"| {r['pair']} | {fits} | {label} | **{mean('pick'):.1f}**{per} | {mean('with_median'):.1f} | {mean('median'):.1f} | "
                        f"{statistics.mean(v for g in group for v in g['members']):.1f} | {statistics.mean(max(g['members']) for g in group):.1f} | "
