@@ -92,9 +92,9 @@ def test_presets_load_on_every_pair(pair, preset):
         assert config.method == "dcc" and config.data.episodes == 100 and config.train.iterations == 1
     if preset == "dcc-table-minutes":  # dcc-minutes' state map with the joint table kept as the action maps
         assert config.method == "dcc-table" and config.data.episodes == 100 and config.selection.criterion == "last"
-    if preset == "dcc-table-ensemble":  # the main job: three of dcc-table-minutes' fits acting as one
+    if preset == "dcc-table-ensemble":  # the main job: three of dcc-table-minutes' fits, the one realism ranks first acting
         minutes = load_transfer_config(pair, overlays=["dcc-table-minutes"])
-        assert config.ensemble.members == 3 and config.ensemble != minutes.ensemble
+        assert config.ensemble.members == 3 and config.ensemble.pick == "realism" and config.ensemble != minutes.ensemble
         assert dataclasses.replace(config, ensemble=minutes.ensemble) == minutes  # and nothing else differs
 
 
