@@ -713,7 +713,9 @@ def pick_by_realism(ensemble: EnsembleMaps, policy: Any, source_env: gym.Env, ta
     """
     score = realism_scorer(ensemble.config, policy, source_env, target_env)
     alone = [score(m) for m in ensemble.members]
-    chosen = int(np.argmin(alone))
+    if not np.isfinite(alone).any():
+        raise ValueError(f"ensemble.pick: no member's realism score is finite ({alone}); their translations are not numbers")
+    chosen = int(np.argmin(np.where(np.isfinite(alone), alone, np.inf)))  # a member whose rollouts went non-finite is never picked
     selection = copy.deepcopy(ensemble.selection)
     selection.setdefault("ensemble", {})["pick"] = {
         "by": "realism", "member_scores": alone, "chosen": f"member {ensemble.members[chosen].config.seed}",

@@ -188,3 +188,16 @@ def test_fit_with_a_realism_pick_keeps_the_lowest_scoring_candidate_and_reads_no
     assert not maps.selection["uses_target_reward"]
     # the pick is a new ensemble: picking again from the same members gives the same choice
     assert pick_by_realism(EnsembleMaps(maps.members, maps.config), policy, gym.make(SOURCE_ID), gym.make(TARGET_ID)).chosen == maps.chosen
+
+
+def test_a_member_with_non_finite_translations_is_never_picked():
+    members = [untrained(s) for s in (0, 1, 2)]
+    with torch.no_grad():
+        next(members[0].model.G.parameters()).fill_(float("nan"))  # member 0's G(y) is NaN everywhere
+    assert np.isnan(members[0].translate_observation(Y)).all()
+    config = dataclasses.replace(members[0].config, selection=dataclasses.replace(members[0].config.selection, realism_episodes=1))
+    envs = gym.make(SOURCE_ID), gym.make(TARGET_ID)
+    picked = pick_by_realism(EnsembleMaps(members, config), PointMassController(), *envs)
+    assert not np.isfinite(picked.selection["ensemble"]["pick"]["member_scores"][0]) and picked.chosen in (1, 2)
+    with pytest.raises(ValueError, match="no member's realism score is finite"):
+        pick_by_realism(EnsembleMaps([members[0], members[0]], config), PointMassController(), *envs)
