@@ -15,9 +15,10 @@ With ``--realism EPISODES`` every candidate (a member alone, the median, the mea
 gets the state-realism score of its translations, as ``ensemble.pick: realism`` computes
 it (:func:`morphtransfer.maps.realism_scorer`: that many episodes of each policy from the
 config's rollout seed, ``selection.realism_drop`` left out), and each saved ensemble's
-pick is reported against its members' mean and best: the member ``ensemble.pick:
+pick is printed against its members' mean and best: the member ``ensemble.pick:
 realism`` lets act (the lowest-scoring member), and for comparison the lowest of the
-members and the median, and of all candidates with the mean among them.
+members and the median, and of all candidates with the mean among them (the JSON keeps
+the scores; ``summarize.py`` derives the picks from them).
 """
 
 from __future__ import annotations
@@ -77,17 +78,6 @@ def main() -> None:
             if args.realism:
                 row["realism"] = {combine: realism(EnsembleMaps(ensemble.members, ensemble.config, combine)) for combine in ("median", "mean")}
                 row["realism"]["alone"] = [realism(m) for m in ensemble.members]
-                candidates = {"median": row["median"], "mean": row["mean"], **{f"member {m.config.seed}": r for m, r in zip(ensemble.members, row["alone"])}}
-                scores = {"median": row["realism"]["median"], "mean": row["realism"]["mean"],
-                          **{f"member {m.config.seed}": r for m, r in zip(ensemble.members, row["realism"]["alone"])}}
-                picked = min(scores, key=scores.get)
-                picked_member = min((k for k in scores if k.startswith("member")), key=scores.get)
-                # ensemble.pick=realism lets the lowest-scoring member act; the median as a candidate too, for comparison
-                with_median = "median" if scores["median"] <= scores[picked_member] else picked_member
-                row["pick"] = {"of_members": picked_member, "member_return": candidates[picked_member],
-                               "with_median": with_median, "with_median_return": candidates[with_median],
-                               "of_all": picked, "return": candidates[picked],
-                               "spearman": spearman(list(scores.values()), list(candidates.values()))}
             ensembles.append(row)
             print(json.dumps(row), flush=True)
     rows = []
@@ -121,9 +111,14 @@ def main() -> None:
         alone = [v for e in ensembles for v in e["alone"]]
         print(f"their {len(alone)} members alone: mean {statistics.mean(alone):.1f} +- {statistics.pstdev(alone):.1f}")
     if args.realism and ensembles:
-        for key, label in (("member_return", "ensemble.pick, the pick of the members"), ("with_median_return", "the pick of the members and the median"),
-                           ("return", "the pick of members, median and mean")):
-            values = [e["pick"][key] for e in ensembles]
+        def lowest(e: dict, keys: tuple[str, ...]) -> float:
+            """The return of the candidate with the lowest realism score among the members and ``keys``."""
+            scored = [*zip(e["realism"]["alone"], e["alone"]), *((e["realism"][k], e[k]) for k in keys)]
+            return min(scored)[1]
+
+        for keys, label in (((), "ensemble.pick, the pick of the members"), (("median",), "the pick of the members and the median"),
+                            (("median", "mean"), "the pick of members, median and mean")):
+            values = [lowest(e, keys) for e in ensembles]
             print(f"by realism, {label}: " + " / ".join(f"{v:.1f}" for v in values)
                   + f"; mean {statistics.mean(values):.1f} +- {statistics.pstdev(values):.1f}")
         best = [max(e["alone"]) for e in ensembles]

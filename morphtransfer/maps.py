@@ -468,19 +468,21 @@ def fit_seeds(
         if policy is None:
             raise ValueError(f"ensemble.pick={base.ensemble.pick!r} runs the source policy through the candidates; give fit(policy=...)")
         first = {role: as_domain(d[0] if isinstance(d, (list, tuple)) else d, role) for d, role in ((source, "source"), (target, "target"))}
-        pick_envs = (first["source"].make_env("source"), first["target"].make_env("target"))
+        pick_envs = (first["source"].make_env("source"), first["target"].make_env("target"))  # made now: data alone fails here
     # every member of every ensemble in one batched fit; a member is a single fit of its own seed (distinct for distinct run seeds)
     member_configs = [c for s in seeds for c in ensemble_member_configs(dataclasses.replace(base, seed=s))]
     fitted = fit_members(_repeat_each(source, "source", len(seeds), k), _repeat_each(target, "target", len(seeds), k),
                          member_configs, policy=policy, progress=progress, device=device)
+    # the run seeds' configs differ in their seed alone, so one scorer (and one rollout of the source policy) serves all
+    score = realism_scorer(base, policy, *pick_envs) if pick_envs is not None else None
     out = []
     for i, s in enumerate(seeds):
         group = fitted[i * k:(i + 1) * k]
         reports = [r for _, r in group]
         report = FitReport(throughput=reports[0].throughput, members=reports)
         ensemble = EnsembleMaps([m for m, _ in group], dataclasses.replace(base, seed=s))
-        if pick_envs is not None:
-            ensemble = pick_by_realism(ensemble, policy, *pick_envs)
+        if score is not None:
+            ensemble = _pick_member(ensemble, score)
         out.append((ensemble, report))
     return out
 
@@ -711,7 +713,12 @@ def pick_by_realism(ensemble: EnsembleMaps, policy: Any, source_env: gym.Env, ta
     members with :attr:`~EnsembleMaps.chosen` set and the scores under
     ``selection["ensemble"]["pick"]``; ``ensemble`` is not changed.
     """
-    score = realism_scorer(ensemble.config, policy, source_env, target_env)
+    return _pick_member(ensemble, realism_scorer(ensemble.config, policy, source_env, target_env))
+
+
+def _pick_member(ensemble: EnsembleMaps, score: Callable[[Any], float]) -> EnsembleMaps:
+    """:func:`pick_by_realism` with its scorer given (one scorer serves every ensemble of a fit: the source policy's
+    own states are rolled out once)."""
     alone = [score(m) for m in ensemble.members]
     if not np.isfinite(alone).any():
         raise ValueError(f"ensemble.pick: no member's realism score is finite ({alone}); their translations are not numbers")

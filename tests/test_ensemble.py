@@ -23,6 +23,7 @@ from morphtransfer import (
 from morphtransfer.config import EnsembleConfig
 from morphtransfer.data import Normalizer
 from morphtransfer.evaluation import state_realism, visited_states
+from morphtransfer.maps import rollout_seed_of
 from morphtransfer_envs.synthetic import PointMassController
 from tests.helpers import SOURCE_ID, TARGET_ID, spaces, tiny_config
 
@@ -181,7 +182,7 @@ def test_fit_with_a_realism_pick_keeps_the_lowest_scoring_candidate_and_reads_no
     assert maps.chosen == int(np.argmin(scores)) and pick["chosen"] == f"member {maps.members[maps.chosen].config.seed}"
     assert np.isfinite(pick["combine_score"])  # recorded, not a candidate
     # scored again from the same episodes, the member that acts gives the lowest of the scores
-    seed = config.eval.seed + 7919
+    seed = rollout_seed_of(config)
     own = visited_states(gym.make(SOURCE_ID), policy, episodes=2, seed=seed)
     again = state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=2, seed=seed), own)
     assert again == pytest.approx(min(scores), rel=1e-5)
