@@ -21,9 +21,10 @@ evaluated return of the realism pick is the run's own 10-episode evaluation.
     python benchmarks/checkpoint_study.py --bench results/bench/table3 [--json OUT.json] > OUT.md
 
 reads a bench's runs instead (``morphtransfer bench`` with both criteria records every
-checkpoint's held-out score and target return, ``checkpoints`` in each ``run.json``):
-one study per pair, method and variant, over the runs that recorded them; the evaluated
-return is then that of the ``unpaired`` pick.
+checkpoint's held-out score and target return, ``checkpoints`` in each ``run.json``, and
+the realism score too where ``realism`` is one of the bench's criteria): one study per
+pair, method and variant, over the runs that recorded them; each criterion's pick is
+evaluated by the run of that criterion that shared the fit.
 """
 
 from __future__ import annotations
@@ -50,7 +51,8 @@ def load_seeds(folder: Path) -> list[dict]:
         if not checkpoints or "target-return" not in checkpoints[0]["scores"]:
             raise SystemExit(f"{path}: no checkpoints with a recorded target return (run checkpoint_study.sh)")
         seeds.append({"pair": r["pair"], "seed": r["seed"], "folder": str(path.parent), "evaluated_return": r["transfer"]["return_mean"],
-                      "criterion": r["selection"]["criterion"], "fit_seconds": r.get("fit_seconds"),
+                      "criterion": r["selection"]["criterion"], "evaluated": {r["selection"]["criterion"]: r["transfer"]["return_mean"]},
+                      "fit_seconds": r.get("fit_seconds"),
                       "oracle": r["oracle_in_source"]["return_mean"], "random": r["random_policy_in_target"]["return_mean"],
                       "steps": [c["step"] for c in checkpoints],
                       "returns": [-c["scores"]["target-return"] for c in checkpoints],
@@ -66,19 +68,24 @@ def load_bench_seeds(folder: Path) -> list[dict]:
     for path in sorted((folder / "baselines").glob("*.json")):
         b = json.loads(path.read_text())
         baselines[b["pair"]] = b
+    records = {path.parent.name: json.loads(path.read_text()) for path in sorted((folder / "runs").glob("*/run.json"))}
     seeds = []
-    for path in sorted((folder / "runs").glob("*/run.json")):
-        r = json.loads(path.read_text())
+    for key, r in records.items():
         run, checkpoints = r["run"], r.get("checkpoints", [])
         if run["criterion"] != "unpaired" or not checkpoints or "target-return" not in checkpoints[0]["scores"]:
             continue
         base = baselines[run["pair"]]
+        # the evaluated return of each criterion's pick: this run's, and those of the runs that shared its fit
+        evaluated = {"unpaired": float(np.mean(r["returns"]))}
+        for other in r.get("fit_shared_with", []):
+            if other in records:
+                evaluated[records[other]["run"]["criterion"]] = float(np.mean(records[other]["returns"]))
         seeds.append({"pair": " / ".join([run["pair"], run["method"], *([run["variant"]] if run["variant"] else [])]),
-                      "seed": run["seed"], "folder": str(path.parent), "evaluated_return": float(np.mean(r["returns"])),
-                      "criterion": "unpaired", "fit_seconds": r.get("fit_seconds"),
+                      "seed": run["seed"], "folder": str(folder / "runs" / key), "evaluated_return": evaluated["unpaired"],
+                      "criterion": "unpaired", "evaluated": evaluated, "fit_seconds": r.get("fit_seconds"),
                       "oracle": float(np.mean(base["oracle"])), "random": float(np.mean(base["random"])),
                       "steps": [c["step"] for c in checkpoints], "returns": [-c["scores"]["target-return"] for c in checkpoints],
-                      "unpaired": [c["scores"]["unpaired"] for c in checkpoints]})
+                      **{name: [c["scores"][name] for c in checkpoints] for name in SCORES if name in checkpoints[0]["scores"]}})
     if not seeds:
         raise SystemExit(f"{folder}: no reward-free runs with recorded checkpoints (a bench with both criteria records them)")
     return sorted(seeds, key=lambda s: (s["pair"], s["seed"]))
@@ -96,7 +103,7 @@ def study(seeds: list[dict]) -> dict:
     for s in seeds:
         returns = np.asarray(s["returns"])
         row = {"seed": s["seed"], "checkpoints": len(returns), "best_recorded": float(returns.max()),
-               "last_recorded": float(returns[-1]), "evaluated_return": s["evaluated_return"]}
+               "last_recorded": float(returns[-1]), "evaluated_return": s["evaluated_return"], "evaluated": s["evaluated"]}
         for name in names:
             scores = np.asarray(s[name])
             pick = int(np.argmin(scores))
@@ -107,38 +114,45 @@ def study(seeds: list[dict]) -> dict:
             pooled[name][1].extend(returns)
         per_seed.append(row)
     evaluated = [s["evaluated_return"] for s in seeds]
+    # criteria whose pick every seed evaluated: the reward-free scores, then the target-return oracle
+    evaluated_by = [c for c in (*names, "target-return") if all(c in s["evaluated"] for s in seeds)]
     ensemble = {}
     for name in names:
         k = int(np.argmin([row[name]["best_score"] for row in per_seed]))
         ensemble[name] = {"picked_seed": per_seed[k]["seed"], "picked_recorded": per_seed[k][name]["picked_recorded"]}
-        if name == chosen_by:
-            ensemble[name]["picked_evaluated"] = per_seed[k]["evaluated_return"]
+        if name in evaluated_by:
+            ensemble[name]["picked_evaluated"] = per_seed[k]["evaluated"][name]
     return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "scores": names,
             "chosen_by": chosen_by, "per_seed": per_seed,
             "pooled_spearman": {name: spearman(*pooled[name]) for name in names},
             "mean_spearman_within_seeds": {name: float(np.mean([r[name]["spearman"] for r in per_seed])) for name in names},
             "evaluated_mean": float(np.mean(evaluated)), "evaluated_std": float(np.std(evaluated)),
             "evaluated_best": float(max(evaluated)), "ensemble": ensemble,
+            "evaluated_by": {c: {"mean": float(np.mean([s["evaluated"][c] for s in seeds])),
+                                 "std": float(np.std([s["evaluated"][c] for s in seeds]))} for c in evaluated_by},
             "fit_seconds": [s["fit_seconds"] for s in seeds]}
 
 
 def markdown(result: dict) -> str:
-    o, r, names, chosen_by = result["oracle"], result["random"], result["scores"], result["chosen_by"]
+    o, r, names = result["oracle"], result["random"], result["scores"]
+    evaluated_by = list(result["evaluated_by"])
     lines = [f"### {result['pair']} (oracle {o:.1f}, random actions {r:.1f})", "",
              "| seed | checkpoints | best recorded | last | " + " | ".join(f"{n}: Spearman / picks step / its return" for n in names)
-             + f" | evaluated ({chosen_by} pick, 10 episodes) |", "|---|---|---|---|" + "---|" * len(names) + "---|"]
+             + "".join(f" | evaluated ({c} pick, 10 episodes)" for c in evaluated_by) + " |",
+             "|---|---|---|---|" + "---|" * (len(names) + len(evaluated_by))]
     for row in result["per_seed"]:
         cells = [f"{row[n]['spearman']:+.2f} / {row[n]['picked_step']} / {row[n]['picked_recorded']:.1f}" for n in names]
         lines.append(f"| {row['seed']} | {row['checkpoints']} | {row['best_recorded']:.1f} | {row['last_recorded']:.1f} | "
-                     + " | ".join(cells) + f" | {row['evaluated_return']:.1f} |")
+                     + " | ".join(cells) + "".join(f" | {row['evaluated'][c]:.1f}" for c in evaluated_by) + " |")
     p, w, e = result["pooled_spearman"], result["mean_spearman_within_seeds"], result["ensemble"]
     picks = [f"{n} picks seed {e[n]['picked_seed']} (" + (f"evaluated {e[n]['picked_evaluated']:.1f}" if "picked_evaluated" in e[n]
              else f"recorded {e[n]['picked_recorded']:.1f}") + ")" for n in names]
+    over = [f"{c} selection {v['mean']:.1f} ± {v['std']:.1f} (gap {(v['mean'] - r) / (o - r):.0%})"
+            for c, v in result["evaluated_by"].items()]
     lines += ["", "Spearman with the recorded return, all checkpoints of all seeds together: "
               + ", ".join(f"{n} {p[n]:+.2f}" for n in names) + "; mean within a seed: " + ", ".join(f"{n} {w[n]:+.2f}" for n in names) + ".",
-              f"Evaluated over seeds ({chosen_by} selection): {result['evaluated_mean']:.1f} ± {result['evaluated_std']:.1f}, "
-              f"best seed {result['evaluated_best']:.1f}; share of the random-to-oracle gap "
-              f"{(result['evaluated_mean'] - r) / (o - r):.0%}.",
+              "Evaluated over seeds: " + "; ".join(over) + f"; the best seed of the {result['chosen_by']} selection "
+              f"{result['evaluated_best']:.1f}.",
               "Seeds as an ensemble: " + ", ".join(picks) + ".", ""]
     return "\n".join(lines)
 

@@ -380,28 +380,38 @@ def test_the_checkpoint_study_reads_a_benchs_recorded_checkpoints(tmp_path):
     import sys
 
     sys.path.insert(0, str(SMOKE.parent))
-    from checkpoint_study import by_pair, load_bench_seeds, study
+    from checkpoint_study import by_pair, load_bench_seeds, markdown, study
 
     (tmp_path / "baselines").mkdir()
     (tmp_path / "baselines" / "p-0.json").write_text(json.dumps({"pair": "p", "oracle": [90.0, 110.0], "random": [-10.0, 10.0]}))
 
-    def run(key: str, seed: int, criterion: str, returns: list[float], checkpoints: list[tuple[float, float]] | None) -> None:
+    def run(key: str, seed: int, criterion: str, returns: list[float], checkpoints: list[tuple[float, float, float]] | None,
+            shared: list[str] = ()) -> None:
         record = {"run": {"pair": "p", "method": "dcc", "seed": seed, "criterion": criterion, "variant": "data.episodes=5"},
-                  "returns": returns, "fit_seconds": 1.0}
+                  "returns": returns, "fit_seconds": 1.0, "fit_shared_with": list(shared)}
         if checkpoints is not None:
-            record["checkpoints"] = [{"step": 10 * (i + 1), "where": "w", "scores": {"unpaired": u, "target-return": -g}}
-                                     for i, (u, g) in enumerate(checkpoints)]
+            record["checkpoints"] = [{"step": 10 * (i + 1), "where": "w", "scores": {"unpaired": u, "realism": m, "target-return": -g}}
+                                     for i, (u, m, g) in enumerate(checkpoints)]
         (tmp_path / "runs" / key).mkdir(parents=True)
         (tmp_path / "runs" / key / "run.json").write_text(json.dumps(record))
 
-    recorded = [(0.5, 1.0), (0.3, 3.0), (0.4, 2.0)]  # the held-out score ranks the returns exactly
-    run("a", 0, "unpaired", [30.0, 32.0], recorded)
-    run("b", 0, "target-return", [40.0, 40.0], recorded)  # the same fit's other criterion: not a second seed
+    # the held-out score ranks the returns exactly; realism ranks them backwards
+    recorded = [(0.5, 1.0, 1.0), (0.3, 3.0, 3.0), (0.4, 2.0, 2.0)]
+    run("a", 0, "unpaired", [30.0, 32.0], recorded, shared=["b", "d"])
+    run("b", 0, "target-return", [40.0, 40.0], recorded, shared=["a", "d"])  # the same fit's other criteria: not more seeds
+    run("d", 0, "realism", [6.0, 8.0], recorded, shared=["a", "b"])
     run("c", 1, "unpaired", [5.0], None)  # made before checkpoints were recorded
     [seeds] = by_pair(load_bench_seeds(tmp_path))
     assert [s["seed"] for s in seeds] == [0] and seeds[0]["pair"] == "p / dcc / data.episodes=5"
     result = study(seeds)
-    assert result["scores"] == ["unpaired"] and result["oracle"] == 100.0 and result["random"] == 0.0
+    assert result["scores"] == ["realism", "unpaired"] and result["oracle"] == 100.0 and result["random"] == 0.0
     row = result["per_seed"][0]
     assert row["unpaired"]["spearman"] == pytest.approx(-1.0) and row["unpaired"]["picked_step"] == 20
+    assert row["realism"]["spearman"] == pytest.approx(1.0) and row["realism"]["picked_step"] == 10
+    assert row["realism"]["regret"] == 2.0
+    # each criterion's pick is evaluated by the run of that criterion that shared the fit
+    assert row["evaluated"] == {"unpaired": 31.0, "target-return": 40.0, "realism": 7.0}
+    assert list(result["evaluated_by"]) == ["realism", "unpaired", "target-return"]
+    assert result["evaluated_by"]["realism"]["mean"] == 7.0 and result["ensemble"]["realism"]["picked_evaluated"] == 7.0
     assert row["evaluated_return"] == 31.0 and result["ensemble"]["unpaired"]["picked_evaluated"] == 31.0
+    assert "evaluated (realism pick, 10 episodes)" in markdown(result)
