@@ -30,6 +30,7 @@ evaluated by the run of that criterion that shared the fit.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import sys
 from pathlib import Path
@@ -122,6 +123,14 @@ def study(seeds: list[dict]) -> dict:
         ensemble[name] = {"picked_seed": per_seed[k]["seed"], "picked_recorded": per_seed[k][name]["picked_recorded"]}
         if name in evaluated_by:
             ensemble[name]["picked_evaluated"] = per_seed[k]["evaluated"][name]
+            if len(per_seed) > 3:  # every three of the seeds as an ensemble: the lowest best score of the three acts
+                triples = list(itertools.combinations(per_seed, 3))
+                picks = [min(t, key=lambda row: row[name]["best_score"])["evaluated"][name] for t in triples]
+                best = [max(row["evaluated"][name] for row in t) for t in triples]
+                ensemble[name]["triples"] = {"count": len(triples), "pick_mean": float(np.mean(picks)),
+                                             "members_mean": float(np.mean([row["evaluated"][name] for row in per_seed])),
+                                             "best_mean": float(np.mean(best)),
+                                             "pick_is_best": int(sum(p == b for p, b in zip(picks, best)))}
     return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "scores": names,
             "chosen_by": chosen_by, "per_seed": per_seed,
             "pooled_spearman": {name: spearman(*pooled[name]) for name in names},
@@ -153,7 +162,15 @@ def markdown(result: dict) -> str:
               + ", ".join(f"{n} {p[n]:+.2f}" for n in names) + "; mean within a seed: " + ", ".join(f"{n} {w[n]:+.2f}" for n in names) + ".",
               "Evaluated over seeds: " + "; ".join(over) + f"; the best seed of the {result['chosen_by']} selection "
               f"{result['evaluated_best']:.1f}.",
-              "Seeds as an ensemble: " + ", ".join(picks) + ".", ""]
+              "Seeds as an ensemble: " + ", ".join(picks) + "."]
+    for n in names:
+        t = e[n].get("triples")
+        if t:
+            lines.append(f"Every three seeds as an ensemble ({t['count']} triples), {n} picking the seed with the lowest score "
+                         f"at its {n}-chosen checkpoint: {t['pick_mean']:.1f} evaluated on average, against the seeds' "
+                         f"{t['members_mean']:.1f} and the best of each three {t['best_mean']:.1f}; the best of its three "
+                         f"in {t['pick_is_best']} of {t['count']}.")
+    lines.append("")
     return "\n".join(lines)
 
 

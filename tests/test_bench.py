@@ -374,6 +374,25 @@ def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
         load_seeds(tmp_path)
 
 
+def test_the_checkpoint_study_picks_among_every_three_seeds():
+    """Seeds as ensembles of three: in each triple the seed whose chosen checkpoint scores lowest acts (by hand, 4 seeds)."""
+    import sys
+
+    sys.path.insert(0, str(SMOKE.parent))
+    from checkpoint_study import study
+
+    def seed(s: int, best_score: float, evaluated: float) -> dict:
+        return {"pair": "p", "seed": s, "criterion": "realism", "evaluated_return": evaluated, "evaluated": {"realism": evaluated},
+                "oracle": 100.0, "random": 0.0, "fit_seconds": 1.0, "steps": [1, 2], "returns": [0.0, 1.0],
+                "realism": [best_score + 1.0, best_score]}
+
+    # seed 0 scores lowest and is the worst; seed 1 scores second and is the best
+    result = study([seed(0, 1.0, 10.0), seed(1, 2.0, 90.0), seed(2, 3.0, 30.0), seed(3, 4.0, 80.0)])
+    triples = result["ensemble"]["realism"]["triples"]
+    # picks: (0,1,2)->10 (0,1,3)->10 (0,2,3)->10 (1,2,3)->90; the best of each three: 90, 90, 80, 90
+    assert triples == {"count": 4, "pick_mean": 30.0, "members_mean": 52.5, "best_mean": 87.5, "pick_is_best": 1}
+
+
 def test_the_checkpoint_study_reads_a_benchs_recorded_checkpoints(tmp_path):
     """checkpoint_study --bench: each fit's reward-free run, its checkpoints, grouped by pair, method and variant."""
     import json
