@@ -97,7 +97,9 @@ def by_pair(seeds: list[dict]) -> list[list[dict]]:
     return [[s for s in seeds if s["pair"] == pair] for pair in sorted({s["pair"] for s in seeds})]
 
 
-def study(seeds: list[dict]) -> dict:
+def study(seeds: list[dict], groups: int = 0) -> dict:
+    """The study of one pair's seeds; with ``groups`` K, also the seeds 0..K-1, K..2K-1, ... as ensembles (the
+    members of ``--seeds`` runs 0, 1, ... with ``ensemble.members=K``), the lowest-scoring seed of each acting."""
     names = [name for name in SCORES if all(name in s for s in seeds)]  # the scores every seed recorded
     chosen_by = seeds[0]["criterion"]  # the criterion the runs' maps were chosen by: its pick's evaluated return is known
     per_seed, pooled = [], {name: ([], []) for name in names}
@@ -131,6 +133,21 @@ def study(seeds: list[dict]) -> dict:
                                              "members_mean": float(np.mean([row["evaluated"][name] for row in per_seed])),
                                              "best_mean": float(np.mean(best)),
                                              "pick_is_best": int(sum(p == b for p, b in zip(picks, best)))}
+            if groups:
+                by_seed = {row["seed"]: row for row in per_seed}
+                rows = []
+                for first in range(0, max(by_seed) + 1, groups):
+                    group = [by_seed[m] for m in range(first, first + groups) if m in by_seed]
+                    if len(group) < groups:
+                        continue  # an ensemble with a member missing is left out
+                    chosen = min(group, key=lambda row: row[name]["best_score"])
+                    rows.append({"members": [row["seed"] for row in group], "picked_seed": chosen["seed"],
+                                 "picked_evaluated": chosen["evaluated"][name],
+                                 "members_evaluated": [row["evaluated"][name] for row in group]})
+                picked = [r["picked_evaluated"] for r in rows]
+                ensemble[name]["groups"] = {"size": groups, "ensembles": rows,
+                                            "pick_mean": float(np.mean(picked)) if rows else None,
+                                            "pick_std": float(np.std(picked)) if rows else None}
     return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "scores": names,
             "chosen_by": chosen_by, "per_seed": per_seed,
             "pooled_spearman": {name: spearman(*pooled[name]) for name in names},
@@ -170,6 +187,12 @@ def markdown(result: dict) -> str:
                          f"at its {n}-chosen checkpoint: {t['pick_mean']:.1f} evaluated on average, against the seeds' "
                          f"{t['members_mean']:.1f} and the best of each three {t['best_mean']:.1f}; the best of its three "
                          f"in {t['pick_is_best']} of {t['count']}.")
+        g = e[n].get("groups")
+        if g and g["ensembles"]:
+            cells = "; ".join(f"seeds {', '.join(map(str, r['members']))}: seed {r['picked_seed']}, {r['picked_evaluated']:.1f} "
+                              f"(members {' / '.join(f'{v:.1f}' for v in r['members_evaluated'])})" for r in g["ensembles"])
+            lines.append(f"Seeds in consecutive groups of {g['size']} as ensembles, {n} picking: {cells}. "
+                         f"Over the {len(g['ensembles'])} ensembles {g['pick_mean']:.1f} ± {g['pick_std']:.1f}.")
     lines.append("")
     return "\n".join(lines)
 
@@ -180,12 +203,15 @@ def main() -> None:
                                                                  "with --bench a bench's --out folder")
     parser.add_argument("--bench", action="store_true", help="the folders are benches' output folders (runs/*/run.json)")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
+    parser.add_argument("--groups", type=int, default=0, metavar="K",
+                        help="also the seeds 0..K-1, K..2K-1, ... as ensembles of K, each score picking one seed of each")
     args = parser.parse_args()
     load = load_bench_seeds if args.bench else load_seeds
-    results = [study(seeds) for f in args.folders for seeds in by_pair(load(f))]
+    results = [study(seeds, args.groups) for f in args.folders for seeds in by_pair(load(f))]
     for result in results:
         print(markdown(result))
-    print("command: python benchmarks/checkpoint_study.py " + ("--bench " if args.bench else "") + " ".join(map(str, args.folders)))
+    print("command: python benchmarks/checkpoint_study.py " + ("--bench " if args.bench else "")
+          + (f"--groups {args.groups} " if args.groups else "") + " ".join(map(str, args.folders)))
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
 

@@ -391,6 +391,12 @@ def test_the_checkpoint_study_picks_among_every_three_seeds():
     triples = result["ensemble"]["realism"]["triples"]
     # picks: (0,1,2)->10 (0,1,3)->10 (0,2,3)->10 (1,2,3)->90; the best of each three: 90, 90, 80, 90
     assert triples == {"count": 4, "pick_mean": 30.0, "members_mean": 52.5, "best_mean": 87.5, "pick_is_best": 1}
+    # seeds 0-1 and 2-3 as ensembles of two (as --seeds 0-1 with ensemble.members=2 seeds its members); a group with a
+    # member missing (seed 5 of 4-5) is left out
+    seeds = [seed(0, 1.0, 10.0), seed(1, 2.0, 90.0), seed(2, 3.0, 30.0), seed(3, 4.0, 80.0), seed(4, 0.5, 5.0)]
+    groups = study(seeds, groups=2)["ensemble"]["realism"]["groups"]
+    assert [(g["members"], g["picked_seed"], g["picked_evaluated"]) for g in groups["ensembles"]] == [([0, 1], 0, 10.0), ([2, 3], 2, 30.0)]
+    assert groups["pick_mean"] == 20.0 and groups["pick_std"] == 10.0
 
 
 def test_the_checkpoint_study_reads_a_benchs_recorded_checkpoints(tmp_path):
