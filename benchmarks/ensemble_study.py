@@ -14,7 +14,7 @@ read in making the ensembles; the returns are the evaluation.
 With ``--realism EPISODES`` every candidate (a member alone, the median, the mean) also
 gets the state-realism score of its translations, as ``ensemble.pick: realism`` computes
 it (:func:`morphtransfer.maps.realism_scorer`: that many episodes of each policy from the
-config's rollout seed, ``selection.realism_drop`` left out), and each saved ensemble's
+config's rollout seed, ``selection.realism_drop`` left out, or ``--drop``'s dims), and each saved ensemble's
 pick is printed against its members' mean and best: the member ``ensemble.pick:
 realism`` lets act (the lowest-scoring member), and for comparison the lowest of the
 members and the median, and of all candidates with the mean among them (the JSON keeps
@@ -36,6 +36,7 @@ from selection_study import spearman
 
 import morphtransfer_envs
 from morphtransfer import CrossDomainTransferWrapper, EnsembleMaps, TransferMaps, load_maps
+from morphtransfer.cli import parse_seeds
 from morphtransfer.evaluation import evaluate_transfer
 from morphtransfer.maps import realism_scorer, rollout_seed_of
 from morphtransfer.zoo import load_policy
@@ -50,6 +51,9 @@ def main() -> None:
     parser.add_argument("--out", help="write the returns to this JSON file")
     parser.add_argument("--realism", type=int, default=0, metavar="EPISODES",
                         help="also score every candidate by state realism on this many episodes, and pick by it")
+    parser.add_argument("--drop", metavar="DIMS",
+                        help="source observation dims the realism score leaves out instead of the config's "
+                             "selection.realism_drop, e.g. 0,1,29-106 ('' for none)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     pair = morphtransfer_envs.get_pair(args.pair)
@@ -65,7 +69,9 @@ def main() -> None:
                                  progress=False)["return_mean"]
 
     config = loaded[0].config
-    config = dataclasses.replace(config, selection=dataclasses.replace(config.selection, realism_episodes=max(args.realism, 1)))
+    drop = config.selection.realism_drop if args.drop is None else (parse_seeds(args.drop) if args.drop else [])
+    config = dataclasses.replace(config, selection=dataclasses.replace(config.selection, realism_episodes=max(args.realism, 1),
+                                                                       realism_drop=drop))
     realism = realism_scorer(config, policy, gym.make(pair.source_id), env) if args.realism else None
 
     ensembles = []

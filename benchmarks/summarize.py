@@ -153,8 +153,14 @@ def ensembles_table() -> list[str]:
     """Ensembles of saved fits (``benchmarks/ensemble_study.py``; ``results/ensembles/*.json``): each seed alone and every
     subset of a size, by the median and the mean of the members' translations."""
     out = ["| pair | fits | size | combine | mean over subsets | worst | best | subsets |", "|---|---|---|---|---|---|---|---|"]
-    for path in sorted((RESULTS / "ensembles").glob("*.json")):
+    studies, seen = [], set()
+    for path in sorted((RESULTS / "ensembles").glob("*.json"), key=lambda p: len(p.stem)):
         r = json.loads(path.read_text())
+        same = (r["pair"], tuple(r["runs"]), r["episodes"], r["eval_seed"])
+        if same not in seen:  # the same fits evaluated alike (a study of the realism score alone) give the same returns
+            seen.add(same)
+            studies.append((path, r))
+    for path, r in sorted(studies):
         fits = path.stem.removeprefix(r["pair"] + "-")
         for name, cell in r["summary"].items():
             size, combine = name.split(" ")
