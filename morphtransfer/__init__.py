@@ -8,7 +8,7 @@ any source policy act in the target robot::
     import morphtransfer
 
     maps, report = morphtransfer.fit("MorphTransfer/HalfCheetah-v0", "MorphTransfer/HalfCheetah3Leg-v0",
-                                     config="halfcheetah-3leg")
+                                     config="halfcheetah-3leg", policy=source_policy)
     env = morphtransfer.CrossDomainTransferWrapper(gym.make("MorphTransfer/HalfCheetah3Leg-v0"), maps)
     obs, info = env.reset(seed=0)
     action, _ = source_policy.predict(obs)

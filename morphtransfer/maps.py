@@ -5,7 +5,7 @@ normalisers, the four spaces and the config. It translates target observations i
 source ones (``x = G(y)``) and source actions into target ones (``u = H(x, a)``), and
 saves to one versioned file. :func:`fit` makes one from two domains::
 
-    maps, report = morphtransfer.fit("MorphTransfer/HalfCheetah-v0", target_env, config="halfcheetah-3leg")
+    maps, report = morphtransfer.fit("MorphTransfer/HalfCheetah-v0", target_env, config="halfcheetah-3leg", policy=policy)
     env = CrossDomainTransferWrapper(target_env, maps)
 
 Anything with the same four spaces and two ``translate_*`` methods (the :class:`Maps`

@@ -29,7 +29,7 @@ class CrossDomainTransferWrapper(gym.Wrapper):
     Two ways to make one::
 
         env = CrossDomainTransferWrapper(target_env, maps)            # maps from morphtransfer.fit or TransferMaps.load
-        env = CrossDomainTransferWrapper(target_env, source_env, config="halfcheetah-3leg").fit()  # fit in one call
+        env = CrossDomainTransferWrapper(target_env, source_env, config="halfcheetah-3leg").fit(policy=policy)  # in one call
 
     Args:
         env: the target robot's env.

@@ -14,7 +14,14 @@ method: dcc-table
 action_prior:
   source_to_target: [0, 1, 2, 0, 1, 2, 3, 4, 5]
   target_to_source: [0, 1, 2, 6, 7, 8]
-# The realism score leaves out the torso's x and y (observation dims 0, 1), which drift with
-# the distance travelled and which the source policy does not see.
+# The checkpoint is chosen by state realism: the source policy is run through the maps in
+# the target (2 episodes at each checkpoint, no reward read) and the maps whose translated
+# states look most like the policy's own in the source are kept. It needs the policy
+# (fit(policy=...); the CLI loads the shipped one). On dcc-table at full scale
+# (results/bench/realism-selection/, seeds 0-4): 2817.6 +- 1227.4, against 2083.3 +- 785.7 for
+# the held-out cycle terms (unpaired) and 3024.8 +- 1154.7 for the target-return oracle.
+# The score leaves out the torso's x and y (observation dims 0, 1), which drift with the
+# distance travelled and which the source policy does not see.
 selection:
+  criterion: realism
   realism_drop: [0, 1]

@@ -16,5 +16,7 @@ train:
   phase2_steps: 1000
   log_every: 1000
   select_every: 1000
+selection:
+  criterion: unpaired   # DCC's own held-out cycle terms choose the checkpoint
 eval:
   episodes: 5

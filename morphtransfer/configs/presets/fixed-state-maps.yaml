@@ -4,3 +4,5 @@
 train:
   phase2_state_lr_scale: 0.0
   effect_loss: kl          # the paper's Gaussian KL, as the runs that made this preset
+selection:
+  criterion: unpaired     # the held-out cycle + effect terms, as those runs

@@ -6,3 +6,5 @@
 method: ecc-prior
 train:
   effect_loss: l1
+selection:
+  criterion: unpaired   # the held-out cycle + effect terms, as the runs that made this preset
