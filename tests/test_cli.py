@@ -11,6 +11,7 @@ import pytest
 import torch
 
 from morphtransfer.cli import main
+from morphtransfer.config import CONFIG_DIR
 from tests.helpers import TINY
 
 SETS = [arg for item in TINY for arg in ("--set", item)] + ["--set", "eval.episodes=2"]
@@ -80,7 +81,7 @@ def test_help_names_every_method(command, capsys):
 
 
 @pytest.mark.parametrize("pair", ["pointmass-linear", "halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
-@pytest.mark.parametrize("preset", ["quick", "fixed-state-maps", "public-code", "dcc-minutes", "dcc-table-minutes", "dcc-table-ensemble"])
+@pytest.mark.parametrize("preset", sorted(p.stem for p in (CONFIG_DIR / "presets").glob("*.yaml")))
 def test_presets_load_on_every_pair(pair, preset):
     from morphtransfer import load_transfer_config
 
@@ -98,6 +99,9 @@ def test_presets_load_on_every_pair(pair, preset):
         minutes = load_transfer_config(pair, overlays=["dcc-table-minutes"])
         assert config.ensemble.members == 3 and config.ensemble.pick == "realism" and config.ensemble != minutes.ensemble
         assert dataclasses.replace(config, ensemble=minutes.ensemble) == minutes  # and nothing else differs
+    if preset == "pick-of-three":  # the pair's own recipe, three fits of it, the one realism ranks first acting
+        assert config.ensemble.members == 3 and config.ensemble.pick == "realism"
+        assert dataclasses.replace(config, ensemble=base.ensemble) == base
 
 
 def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):

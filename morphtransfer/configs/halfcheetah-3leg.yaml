@@ -17,9 +17,11 @@ action_prior:
 # The checkpoint is chosen by state realism: the source policy is run through the maps in
 # the target (2 episodes at each checkpoint, no reward read) and the maps whose translated
 # states look most like the policy's own in the source are kept. It needs the policy
-# (fit(policy=...); the CLI loads the shipped one). On dcc-table at full scale
-# (results/bench/realism-selection/, seeds 0-4): 2817.6 +- 1227.4, against 2083.3 +- 785.7 for
-# the held-out cycle terms (unpaired) and 3024.8 +- 1154.7 for the target-return oracle.
+# (fit(policy=...); the CLI loads the shipped one). On dcc-table at full scale, seeds 0-14
+# (results/bench/realism-selection/): 2724.1 +- 1088.5, against 2069.9 +- 808.4 for the
+# held-out cycle terms (unpaired; ahead on 12 seeds, level on 1, behind on 2) and
+# 2978.8 +- 966.9 for the target-return oracle. --preset pick-of-three adds three fits and
+# the pick of one by the same score.
 # The score leaves out the torso's x and y (observation dims 0, 1), which drift with the
 # distance travelled and which the source policy does not see.
 selection:
