@@ -70,7 +70,8 @@ def library_loop(steps: int, batch: int, members: int, n: int = 50_000, fused_ad
     """Gradient steps/s of fit_maps' two ecc phases (all K members at once), inverse models excluded."""
     config = load_transfer_config("halfcheetah-3leg", overrides=[
         "inverse_dynamics.steps=1", "train.iterations=1", f"train.phase1_steps={steps}", f"train.phase2_steps={steps}",
-        f"train.batch_size={batch}", f"train.select_every={max(1, steps // 2)}", f"train.fused_adam={fused_adam}"])
+        f"train.batch_size={batch}", f"train.select_every={max(1, steps // 2)}", f"train.fused_adam={fused_adam}",
+        "selection.criterion=unpaired"])  # random data and no policy to roll out: the held-out terms, as perf.json was timed
     seeds = list(range(members))
     model = build_model(config, spaces(19, 6), spaces(25, 9), seeds)
     data = [(random_transitions(n, 19, 6, s), random_transitions(n, 25, 9, 100 + s)) for s in seeds]
