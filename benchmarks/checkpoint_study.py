@@ -51,7 +51,7 @@ def load_seeds(folder: Path) -> list[dict]:
         checkpoints = [c for c in r.get("checkpoints", []) if "scores" in c]
         if not checkpoints or "target-return" not in checkpoints[0]["scores"]:
             raise SystemExit(f"{path}: no checkpoints with a recorded target return (run checkpoint_study.sh)")
-        seeds.append({"pair": r["pair"], "seed": r["seed"], "folder": str(path.parent), "evaluated_return": r["transfer"]["return_mean"],
+        seeds.append({"pair": r["pair"], "seed": r["seed"], "folder": str(path.parent),
                       "criterion": r["selection"]["criterion"], "evaluated": {r["selection"]["criterion"]: r["transfer"]["return_mean"]},
                       "fit_seconds": r.get("fit_seconds"),
                       "oracle": r["oracle_in_source"]["return_mean"], "random": r["random_policy_in_target"]["return_mean"],
@@ -82,7 +82,7 @@ def load_bench_seeds(folder: Path) -> list[dict]:
             if other in records:
                 evaluated[records[other]["run"]["criterion"]] = float(np.mean(records[other]["returns"]))
         seeds.append({"pair": " / ".join([run["pair"], run["method"], *([run["variant"]] if run["variant"] else [])]),
-                      "seed": run["seed"], "folder": str(folder / "runs" / key), "evaluated_return": evaluated["unpaired"],
+                      "seed": run["seed"], "folder": str(folder / "runs" / key),
                       "criterion": "unpaired", "evaluated": evaluated, "fit_seconds": r.get("fit_seconds"),
                       "oracle": float(np.mean(base["oracle"])), "random": float(np.mean(base["random"])),
                       "steps": [c["step"] for c in checkpoints], "returns": [-c["scores"]["target-return"] for c in checkpoints],
@@ -106,7 +106,7 @@ def study(seeds: list[dict], groups: int = 0) -> dict:
     for s in seeds:
         returns = np.asarray(s["returns"])
         row = {"seed": s["seed"], "checkpoints": len(returns), "best_recorded": float(returns.max()),
-               "last_recorded": float(returns[-1]), "evaluated_return": s["evaluated_return"], "evaluated": s["evaluated"]}
+               "last_recorded": float(returns[-1]), "evaluated_return": s["evaluated"][chosen_by], "evaluated": s["evaluated"]}
         for name in names:
             scores = np.asarray(s[name])
             pick = int(np.argmin(scores))
@@ -116,7 +116,7 @@ def study(seeds: list[dict], groups: int = 0) -> dict:
             pooled[name][0].extend(scores)
             pooled[name][1].extend(returns)
         per_seed.append(row)
-    evaluated = [s["evaluated_return"] for s in seeds]
+    evaluated = [s["evaluated"][chosen_by] for s in seeds]
     # criteria whose pick every seed evaluated: the reward-free scores, then the target-return oracle
     evaluated_by = [c for c in (*names, "target-return") if all(c in s["evaluated"] for s in seeds)]
     ensemble = {}

@@ -382,7 +382,7 @@ def test_the_checkpoint_study_picks_among_every_three_seeds():
     from checkpoint_study import study
 
     def seed(s: int, best_score: float, evaluated: float) -> dict:
-        return {"pair": "p", "seed": s, "criterion": "realism", "evaluated_return": evaluated, "evaluated": {"realism": evaluated},
+        return {"pair": "p", "seed": s, "criterion": "realism", "evaluated": {"realism": evaluated},
                 "oracle": 100.0, "random": 0.0, "fit_seconds": 1.0, "steps": [1, 2], "returns": [0.0, 1.0],
                 "realism": [best_score + 1.0, best_score]}
 
