@@ -7,7 +7,7 @@
 Inputs: ``results/*/results.json`` (what ``morphtransfer transfer PAIR --seed S --out
 results/NAME`` wrote), ``results/batched/*/`` (``--seeds 0-4``), ``results/handmade-maps.json`` (``benchmarks/handmade_maps.py``) and
 ``results/synthetic/runs.jsonl`` (``benchmarks/synthetic_sweep.sh``), ``results/synthetic/discovery.json``
-(``benchmarks/discover_pairing.py``), ``results/reference-rows.json`` (``benchmarks/reference_rows.py``), ``results/rounds/*.json`` (``benchmarks/rounds_study.py``), ``results/bench/table1/results.json`` (``morphtransfer bench``). A table sits in a
+(``benchmarks/discover_pairing.py``), ``results/reference-rows.json`` (``benchmarks/reference_rows.py``), ``results/rounds/*.json`` (``benchmarks/rounds_study.py``), ``results/bench/table1/results.json`` (``morphtransfer bench``), ``results/dcc-minutes/*/`` and ``results/pick-of-three/*/`` (``morphtransfer transfer``). A table sits in a
 Markdown file between ``<!-- summarize:NAME -->`` and ``<!-- /summarize -->``.
 """
 
@@ -119,34 +119,41 @@ def synthetic_table() -> list[str]:
     return out
 
 
-def dcc_minutes_table() -> list[str]:
-    """The cheetah's transfer in minutes (``results/dcc-minutes/<pair>[-<method>]-seed<S>/results.json``), per method,
-    per seed and over seeds."""
-    runs = {}
-    for f in sorted((RESULTS / "dcc-minutes").glob("*-seed*/results.json")):
-        r = json.loads(f.read_text())
-        ensemble = r.get("ensemble")  # an ensemble's row names its combine and members
-        if not ensemble:
-            method = r["method"]
-        elif ensemble.get("pick"):  # one member acts, the one a reward-free score ranked first
-            method = f"{r['method']}, the {ensemble['pick']['by']} pick of {len(ensemble['seeds'])}"
-        else:
-            method = f"{r['method']}, {ensemble['combine']} of {len(ensemble['seeds'])}"
-        runs[(r["pair"], method, r["seed"])] = r
-    if not runs:
-        return ["(no runs)"]
-    out = ["| pair | method | seed | transferred return (episodes) | share of the oracle | share of the random-to-oracle gap | fit |",
-           "|---|---|---|---|---|---|---|"]
-    for key in sorted({(p, m) for p, m, _ in runs}):
-        mine = [(seed, r) for (p, m, seed), r in sorted(runs.items()) if (p, m) == key]
-        for seed, r in mine:
-            t, o = r["transfer"], r["oracle_in_source"]["return_mean"]
-            out.append(f"| {key[0]} | {key[1]} | {seed} | {t['return_mean']:.1f} ({len(t['returns'])}) | {t['return_mean'] / o:.0%} | "
-                       f"{r['share_of_random_to_oracle_gap']:.0%} | {r['fit_seconds']:.0f} s |")
-        xs = [r["transfer"]["return_mean"] for _, r in mine]
-        o = mine[0][1]["oracle_in_source"]["return_mean"]
-        out.append(f"| {key[0]} | {key[1]} | over {len(xs)} seeds | {_mean_std(xs)} | {statistics.mean(xs) / o:.0%} | | |")
-    return out
+def _transfer_runs_table(folder: str) -> Callable[[], list[str]]:
+    """The ``morphtransfer transfer`` runs of ``results/<folder>/<run>-seed<S>/results.json``, per recipe, per seed and over
+    seeds: single fits, the combine of an ensemble, or the member a reward-free score picked."""
+    def table() -> list[str]:
+        runs = {}
+        for f in sorted((RESULTS / folder).glob("*-seed*/results.json")):
+            r = json.loads(f.read_text())
+            ensemble = r.get("ensemble")  # an ensemble's row names its combine and members
+            criterion = r["selection"]["criterion"]
+            if not ensemble:
+                method = r["method"]
+            elif ensemble.get("pick"):  # one member acts, the one a reward-free score ranked first
+                method = f"{r['method']}, the {ensemble['pick']['by']} pick of {len(ensemble['seeds'])}"
+            else:
+                method = f"{r['method']}, {ensemble['combine']} of {len(ensemble['seeds'])}"
+            if ensemble and criterion != "last":  # the members' checkpoints chosen by a score, not kept as they end
+                method += f", checkpoints by {criterion}"
+            runs[(r["pair"], method, r["seed"])] = r
+        if not runs:
+            return ["(no runs)"]
+        out = ["| pair | method | seed | transferred return (episodes) | share of the oracle | share of the random-to-oracle gap | fit |",
+               "|---|---|---|---|---|---|---|"]
+        for key in sorted({(p, m) for p, m, _ in runs}):
+            mine = [(seed, r) for (p, m, seed), r in sorted(runs.items()) if (p, m) == key]
+            for seed, r in mine:
+                t, o = r["transfer"], r["oracle_in_source"]["return_mean"]
+                out.append(f"| {key[0]} | {key[1]} | {seed} | {t['return_mean']:.1f} ({len(t['returns'])}) | {t['return_mean'] / o:.0%} | "
+                           f"{r['share_of_random_to_oracle_gap']:.0%} | {r['fit_seconds']:.0f} s |")
+            xs = [r["transfer"]["return_mean"] for _, r in mine]
+            o = mine[0][1]["oracle_in_source"]["return_mean"]
+            out.append(f"| {key[0]} | {key[1]} | over {len(xs)} seeds | {_mean_std(xs)} | {statistics.mean(xs) / o:.0%} | | |")
+        return out
+
+    table.__doc__ = f"The transfer runs of results/{folder}/ (:func:`_transfer_runs_table`)."
+    return table
 
 
 def ensembles_table() -> list[str]:
@@ -447,10 +454,11 @@ def table3_table() -> list[str]:
     return rows
 
 
-TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": dcc_minutes_table, "ensembles": ensembles_table, "ensemble_picks": ensemble_picks_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
+TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": _transfer_runs_table("dcc-minutes"), "pick_of_three": _transfer_runs_table("pick-of-three"), "ensembles": ensembles_table, "ensemble_picks": ensemble_picks_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
           **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC}}
 FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md",
-         RESULTS / "dcc-minutes" / "README.md", RESULTS / "ensembles" / "README.md"]
+         RESULTS / "dcc-minutes" / "README.md", RESULTS / "ensembles" / "README.md",
+         RESULTS / "pick-of-three" / "README.md"]
 BLOCK = re.compile(r"(<!-- summarize:(\w+) -->\n)(.*?)(<!-- /summarize -->)", re.S)
 
 

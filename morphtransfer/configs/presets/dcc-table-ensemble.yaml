@@ -19,7 +19,7 @@ train:
   phase1_steps: 7000
   log_every: 1000
 selection:
-  criterion: last
+  criterion: last   # each member's last checkpoint; by realism instead, seeds 0-4 gave 1391.2 +- 364.8 against 1593.5 +- 698.3
 eval:
   episodes: 5
 ensemble:
