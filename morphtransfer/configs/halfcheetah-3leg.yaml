@@ -20,8 +20,9 @@ action_prior:
 # (fit(policy=...); the CLI loads the shipped one). On dcc-table at full scale, seeds 0-14
 # (results/bench/realism-selection/): 2724.1 +- 1088.5, against 2069.9 +- 808.4 for the
 # held-out cycle terms (unpaired; ahead on 12 seeds, level on 1, behind on 2) and
-# 2978.8 +- 966.9 for the target-return oracle. --preset pick-of-three adds three fits and
-# the pick of one by the same score.
+# 2978.8 +- 966.9 for the target-return oracle. --preset pick-of-three makes three fits and
+# lets the one the same score ranks first act: 3145.0 +- 990.4 over seeds 0-4
+# (results/pick-of-three/).
 # The score leaves out the torso's x and y (observation dims 0, 1), which drift with the
 # distance travelled and which the source policy does not see.
 selection:
