@@ -4,9 +4,9 @@
 
 A reference for the learned maps, not a method (it needs a person who knows both
 robots): G0 keeps the target observation entries that the source robot also has
-(dropping the added limb's joint angles and velocities), H0 copies each source motor's
-command to the target motors the pair config's ``action_prior`` names (the added limb
-copies its neighbour). Writes ``results/handmade-maps.json``, and prints the returns
+(dropping the added limb's joint angles, velocities and contact forces), H0 copies each
+source motor's command to the target motors the pair config's ``action_prior`` names
+(the added limb copies its neighbour, or is held still where the table's sign is 0). Writes ``results/handmade-maps.json``, and prints the returns
 next to the source policy's own (oracle) and uniform random actions in the target.
 """
 
@@ -34,10 +34,12 @@ STATE_INDEX = {name: list(pair.handmade_state_index) for name in morphtransfer_e
                if (pair := morphtransfer_envs.get_pair(name)).handmade_state_index is not None}
 
 
-def index_maps(state_index: list[int], action_index: list[int]):
-    """G0(y) = y[state_index] and H0(x, a) = a[action_index]."""
+def index_maps(state_index: list[int], action_index: list[int], signs: list[int] | None = None):
+    """G0(y) = y[state_index] and H0(x, a) = signs * a[action_index] (a sign 0 holds that motor at 0, the box's
+    centre: every pair here has [-1, 1] boxes)."""
     s, a = np.asarray(state_index), np.asarray(action_index)
-    return (lambda y: y[..., s]), (lambda x, act: act[..., a])
+    sign = np.ones(len(a), dtype=np.float32) if not signs else np.asarray(signs, dtype=np.float32)
+    return (lambda y: y[..., s]), (lambda x, act: act[..., a] * sign)
 
 
 def mapped_env(target: gym.Env, source: gym.Env, state_map: Callable, action_map: Callable) -> CrossDomainTransferWrapper:
@@ -57,13 +59,14 @@ def main() -> None:
         pair = morphtransfer_envs.get_pair(name)
         policy = load_policy(pair.source_id)
         source, target = gym.make(pair.source_id), gym.make(pair.target_id)
-        action_index = load_transfer_config(name).action_prior.source_to_target
-        handmade = evaluate_in_env(mapped_env(target, source, *index_maps(state_index, action_index)), policy, args.episodes, args.seed)
+        prior = load_transfer_config(name).action_prior
+        action_index, signs = prior.source_to_target, prior.signs("source_to_target")
+        handmade = evaluate_in_env(mapped_env(target, source, *index_maps(state_index, action_index, signs)), policy, args.episodes, args.seed)
         oracle = evaluate_in_env(source, policy, args.episodes, args.seed)
         random = evaluate_in_env(gym.make(pair.target_id), None, args.episodes, args.seed)
         row = {k: {"return_mean": d["return_mean"], "return_std": d["return_std"]}
                for k, d in (("handmade_maps", handmade), ("oracle_in_source", oracle), ("random_policy_in_target", random))}
-        row.update(state_index=state_index, action_index=action_index)
+        row.update(state_index=state_index, action_index=action_index, action_signs=signs)
         results["pairs"][name] = row
         print(f"{name}: hand-made maps {handmade['return_mean']:.1f} +- {handmade['return_std']:.1f}; "
               f"oracle {oracle['return_mean']:.1f}; random {random['return_mean']:.1f}", flush=True)

@@ -12,6 +12,7 @@ pairs, the methods, the seeds and the selection criteria, and what to set on eve
     presets: []
     set: []                               # e.g. [eval.episodes=10]
     method_set: {ecc-prior: [train.effect_loss=l1]}
+    pair_set: {ant-5leg: [action_prior.source_to_target_signs=[]]}  # per pair, likewise
     sweep: {data.episodes: [1000, 2000]}  # Table III: one run per value
 
 Each run is one fit and one evaluation (the transferred policy, plus the source policy
@@ -174,6 +175,8 @@ class BenchSpec:
         presets: config overlays applied to every run.
         set: ``key=value`` overrides for every run.
         method_set: more overrides for the runs of one method.
+        pair_set: more overrides for the runs of one pair (applied before ``method_set``), e.g. to keep a
+            bench's runs on the settings they were made with after the pair's config changed.
         sweep: at most one config key and its values, one run per value (Table III).
         cpus_per_run: the CPU request of each run (Ray) and its torch threads.
     """
@@ -186,6 +189,7 @@ class BenchSpec:
     presets: list[str] = field(default_factory=list)
     set: list[str] = field(default_factory=list)
     method_set: dict[str, list[str]] = field(default_factory=dict)
+    pair_set: dict[str, list[str]] = field(default_factory=dict)
     sweep: dict[str, list[Any]] = field(default_factory=dict)
     cpus_per_run: int = 1
 
@@ -204,6 +208,9 @@ class BenchSpec:
         unknown = sorted(set(self.method_set) - set(self.methods))
         if unknown:
             raise ValueError(f"bench {self.name!r}: method_set names methods the bench does not run: {unknown}")
+        unknown = sorted(set(self.pair_set) - set(self.pairs))
+        if unknown:
+            raise ValueError(f"bench {self.name!r}: pair_set names pairs the bench does not run: {unknown}")
         if len(self.sweep) > 1:
             raise ValueError(f"bench {self.name!r}: sweep takes one config key, got {sorted(self.sweep)}")
         if any(not isinstance(v, list) or not v for v in self.sweep.values()):
@@ -230,7 +237,8 @@ class BenchSpec:
                 variant = f"{key}={value}" if key else ""
                 for seed in self.seeds:
                     for method in self.methods:
-                        overrides = (*self.set, *self.method_set.get(method, []), *([variant] if variant else []))
+                        overrides = (*self.set, *self.pair_set.get(pair, []), *self.method_set.get(method, []),
+                                     *([variant] if variant else []))
                         if method == HANDMADE:  # nothing learned: once, with the first seed
                             if seed == self.seeds[0] and morphtransfer_envs.get_pair(pair).handmade_state_index is not None:
                                 out.append(Run(pair, method, seed, "none", overrides, tuple(self.presets), variant, self.cpus_per_run))

@@ -65,8 +65,11 @@ BUILTIN_PAIRS = [
     Pair("swimmer-4link", f"{NAMESPACE}/Swimmer-v0", f"{NAMESPACE}/Swimmer4Link-v0",
          config="swimmer-4link", description="3-link Swimmer -> 4-link Swimmer",
          handmade_state_index=(0, 1, 2, 3, 4, *range(6, 11))),
+    # The 5-leg ant: qpos z, quaternion, legs 1-5 (2-16), qvel (17-32), contact forces of the torso and legs
+    # 1-5, 6 a body (33-128): the fifth leg's joints, velocities and three bodies dropped.
     Pair("ant-5leg", f"{NAMESPACE}/Ant-v0", f"{NAMESPACE}/Ant5Leg-v0",
-         config="ant-5leg", description="4-legged Ant -> 5-legged Ant"),
+         config="ant-5leg", description="4-legged Ant -> 5-legged Ant",
+         handmade_state_index=(*range(0, 15), *range(17, 31), *range(33, 111))),
     # The arms' alignment coordinates are the end-effector position, obs[layout["eef_pos"]]
     # (manipulation.ReachEnv.layout): after 3 x joints cos/sin/vel.
     Pair("jaco-kinova3", f"{NAMESPACE}/ReachJaco-v0", f"{NAMESPACE}/ReachKinova3-v0",

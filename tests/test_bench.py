@@ -184,6 +184,18 @@ def test_auto_effect_loss_and_the_value_it_gives_are_one_run():
     assert keys == {r.key() for r in explicit.runs()} and keys != {r.key() for r in spec.runs()}
 
 
+def test_pair_set_overrides_only_its_pairs_runs():
+    spec = load_bench(SMOKE)
+    two = BenchSpec(**{**spec.__dict__, "pairs": [*spec.pairs, "swimmer-4link"], "methods": ["ecc"],
+                       "pair_set": {"swimmer-4link": ["train.batch_size=64"]}})
+    batch = {r.pair: r.config().train.batch_size for r in two.runs()}
+    assert batch["swimmer-4link"] == 64 and batch[spec.pairs[0]] == spec.runs()[0].config().train.batch_size != 64
+    # for a pair's runs, pair_set is the same as set: the same runs, the same keys
+    via_set = BenchSpec(**{**spec.__dict__, "set": [*spec.set, "train.batch_size=64"]})
+    via_pair = BenchSpec(**{**spec.__dict__, "pair_set": {spec.pairs[0]: ["train.batch_size=64"]}})
+    assert [r.key() for r in via_set.runs()] == [r.key() for r in via_pair.runs()] != [r.key() for r in spec.runs()]
+
+
 def test_bad_bench_files_fail_before_any_work(tmp_path):
     def bench(text: str) -> Path:
         path = tmp_path / "b.yaml"
@@ -195,6 +207,8 @@ def test_bad_bench_files_fail_before_any_work(tmp_path):
         load_bench(bench(good.replace("[ecc]", "[eccc]")))
     with pytest.raises(ValueError, match="unknown pair"):
         load_bench(bench(good.replace("pointmass-linear", "cheetah")))
+    with pytest.raises(ValueError, match="pair_set names pairs the bench does not run: \\['swimmer-4link'\\]"):
+        load_bench(bench(good + "pair_set: {swimmer-4link: [seed=1]}\n"))
     with pytest.raises(ValueError, match="unknown keys.*'seed'"):
         load_bench(bench(good.replace("seeds", "seed")))
     with pytest.raises(ValueError, match="train.batch_size"):
@@ -269,18 +283,19 @@ def test_the_handmade_reference_row_is_the_pairs_index_maps_run_once(tmp_path):
     from handmade_maps import index_maps  # the script that wrote results/handmade-maps.json
 
     rng = np.random.default_rng(0)
-    for pair in ("halfcheetah-3leg", "swimmer-4link"):
+    for pair in ("halfcheetah-3leg", "swimmer-4link", "ant-5leg"):
         config = load_transfer_config(pair)
         maps = handmade_maps(pair, config)
         import morphtransfer_envs
 
-        g0, h0 = index_maps(list(morphtransfer_envs.get_pair(pair).handmade_state_index), config.action_prior.source_to_target)
+        g0, h0 = index_maps(list(morphtransfer_envs.get_pair(pair).handmade_state_index), config.action_prior.source_to_target,
+                            config.action_prior.signs("source_to_target"))
         y = rng.normal(size=(5, maps.target_observation_space.shape[0])).astype(np.float32)
         a = rng.uniform(-1, 1, size=(5, maps.action_space.shape[0])).astype(np.float32)
         assert np.array_equal(maps.translate_observation(y), g0(y))
         assert np.allclose(maps.translate_action(g0(y), a), h0(None, a))  # both boxes are [-1, 1]
     with pytest.raises(ValueError, match="defines no hand-made maps"):
-        handmade_maps("ant-5leg", load_transfer_config("ant-5leg"))
+        handmade_maps("pointmass-linear", load_transfer_config("pointmass-linear"))
 
     path = tmp_path / "hand.yaml"
     path.write_text("pairs: [swimmer-4link, pointmass-linear]\nmethods: [handmade]\nseeds: 0-2\ncriteria: [unpaired, target-return]\n"
