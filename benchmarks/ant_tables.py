@@ -1,0 +1,96 @@
+"""Which joint table should the 5-leg ant's hand-made maps use? Return and state realism of each.
+
+    python benchmarks/ant_tables.py [--episodes 10] [--seed 1000]
+
+The 5-leg ant's legs sit at 72-degree steps (leg 4 at -45 degrees as in the stock ant,
+legs 1-3 turned by 18, 36 and 54 degrees, leg 5 at -117), so no target leg is where the
+stock ant's leg 3 (-135) is, and the fifth leg has no counterpart. Each table here is a
+hand-made map: G0 reads the four target legs that stand for the source's four (their
+joint angles, velocities and contact forces; a leg built mirrored has its ankle angle and
+velocity negated), H0 copies each source motor to its target motors, and a motor with no
+counterpart is held at the centre of its box. For each: the return of the shipped source
+policy through the maps (``--episodes`` episodes, target reward read only to report it)
+and the state realism of its translated states (:func:`morphtransfer.maps.realism_scorer`,
+the pair config's ``selection``; no reward read), so that it can be seen whether the
+reward-free score would have chosen the table. Writes
+``results/pairing/ant-5leg-handmade-tables.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import morphtransfer_envs
+from morphtransfer import FunctionMaps, load_transfer_config
+from morphtransfer.data import library_versions
+from morphtransfer.evaluation import evaluate_in_env
+from morphtransfer.maps import realism_scorer
+from morphtransfer.wrapper import CrossDomainTransferWrapper
+from morphtransfer.zoo import load_policy
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from selection_study import spearman  # noqa: E402  (the one rank correlation of the studies)
+
+OUT = Path(__file__).resolve().parent.parent / "results" / "pairing" / "ant-5leg-handmade-tables.json"
+PAIR = "ant-5leg"
+
+#: name -> (the target leg, 1-5, that stands for the source's leg 3; whether its ankle is mirrored;
+#: source_to_target; its signs). Target actuators: legs 4, 1, 2, 3 (pairs 0-1 ... 6-7), then leg 5 (8-9).
+TABLES = {
+    "legs 1-4 copy themselves, leg 5 held": (3, False, [0, 1, 2, 3, 4, 5, 6, 7, 0, 0], [1] * 8 + [0, 0]),
+    "legs 1-4 copy themselves, leg 5 copies leg 3 (Table I's)": (3, False, [0, 1, 2, 3, 4, 5, 6, 7, 6, 7], [1] * 10),
+    "leg 3 drives leg 5 (mirrored ankle), leg 3 held": (5, True, [0, 1, 2, 3, 4, 5, 0, 0, 6, 7], [1] * 6 + [0, 0, 1, -1]),
+    "leg 3 drives leg 5 (mirrored ankle), leg 3 copies leg 2 (derived from the models)": (
+        5, True, [0, 1, 2, 3, 4, 5, 4, 5, 6, 7], [1] * 9 + [-1]),
+}
+
+
+def state_map(leg3_from: int, mirrored: bool):
+    """G0: the target observation entries of the torso and of legs 1, 2, ``leg3_from`` and 4, in the source's layout
+    (2 coordinates, qpos[2:], qvel, 6 contact forces a body: 107 entries of the target's 129)."""
+    leg = leg3_from - 1
+    qpos = [*range(0, 7), 7, 8, 9, 10, 7 + 2 * leg, 8 + 2 * leg, 13, 14]
+    qvel = [*range(17, 23), 23, 24, 25, 26, 23 + 2 * leg, 24 + 2 * leg, 29, 30]
+    bodies = [*range(0, 7), *(1 + 3 * leg + k for k in range(3)), 10, 11, 12]  # the torso, then three a leg
+    index = np.array(qpos + qvel + [33 + 6 * b + k for b in bodies for k in range(6)])
+    sign = np.ones(len(index), dtype=np.float32)
+    if mirrored:
+        sign[[12, 26]] = -1  # the source's ankle_3 angle and velocity
+    return lambda y: y[..., index] * sign
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=1000)
+    args = parser.parse_args()
+    pair = morphtransfer_envs.get_pair(PAIR)
+    policy = load_policy(pair.source_id)
+    source, target = gym.make(pair.source_id), gym.make(pair.target_id)
+    spaces = ((source.observation_space, source.action_space), (target.observation_space, target.action_space))
+    score = realism_scorer(load_transfer_config(PAIR), policy, source, target)
+    rows = {}
+    for name, (leg3_from, mirrored, copies, signs) in TABLES.items():
+        index, sign = np.array(copies), np.array(signs, dtype=np.float32)
+        maps = FunctionMaps(*spaces, state_map(leg3_from, mirrored), lambda x, a, index=index, sign=sign: a[..., index] * sign)
+        result = evaluate_in_env(CrossDomainTransferWrapper(target, maps), policy, args.episodes, args.seed)
+        rows[name] = {"source_to_target": copies, "source_to_target_signs": signs, "leg3_from": leg3_from, "mirrored_ankle": mirrored,
+                      "returns": result["returns"], "return_mean": result["return_mean"], "return_std": result["return_std"],
+                      "realism": score(maps)}
+        print(f"{name}: {result['return_mean']:.1f} +- {result['return_std']:.1f}, realism {rows[name]['realism']:.3f}", flush=True)
+    rho = spearman([r["realism"] for r in rows.values()], [r["return_mean"] for r in rows.values()])
+    out = {"pair": PAIR, "episodes": args.episodes, "seeds": [args.seed, args.seed + args.episodes - 1], "versions": library_versions(),
+           "tables": rows, "spearman_realism_return": rho}
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps(out, indent=2) + "\n")
+    print(f"Spearman (realism, return) over the tables: {rho:+.2f}\nwrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()
