@@ -12,7 +12,7 @@ pairs, the methods, the seeds and the selection criteria, and what to set on eve
     presets: []
     set: []                               # e.g. [eval.episodes=10]
     method_set: {ecc-prior: [train.effect_loss=l1]}
-    pair_set: {ant-5leg: [action_prior.source_to_target_signs=[]]}  # per pair, likewise
+    pair_set: {ant-5leg: [data.episodes=500]}  # and per pair
     sweep: {data.episodes: [1000, 2000]}  # Table III: one run per value
 
 Each run is one fit and one evaluation (the transferred policy, plus the source policy
@@ -176,7 +176,7 @@ class BenchSpec:
         set: ``key=value`` overrides for every run.
         method_set: more overrides for the runs of one method.
         pair_set: more overrides for the runs of one pair (applied before ``method_set``), e.g. to keep a
-            bench's runs on the settings they were made with after the pair's config changed.
+            bench's runs of a pair on the settings they were made with after that pair's config changed.
         sweep: at most one config key and its values, one run per value (Table III).
         cpus_per_run: the CPU request of each run (Ray) and its torch threads.
     """
