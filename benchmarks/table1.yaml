@@ -1,9 +1,9 @@
 # The paper's Table I on the three locomotion pairs: every method, 5 seeds, 10 evaluation
 # episodes each, both selection criteria (reward-free, and the target-return oracle the
 # paper's numbers come from), and a column beyond the paper (dcc-table: DCC's state map
-# with the joint table as the action maps). 212 runs; a run's two criteria share one fit,
-# so 105 fits (the random rows train nothing) of 8-20 min each on one core: run it with
-# --workers (or --ray ADDRESS) and let it resume.
+# with the joint table as the action maps). 213 runs; a run's two criteria share one fit,
+# so 90 fits (the random and hand-made rows train nothing) of 8-20 min each on one core:
+# run it with --workers (or --ray ADDRESS) and let it resume.
 #   morphtransfer bench benchmarks/table1.yaml --workers 2
 name: table1
 pairs: [halfcheetah-3leg, swimmer-4link, ant-5leg]
