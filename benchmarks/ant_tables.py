@@ -27,14 +27,14 @@ import gymnasium as gym
 import numpy as np
 
 import morphtransfer_envs
-from morphtransfer import FunctionMaps, load_transfer_config
+from morphtransfer import load_transfer_config
 from morphtransfer.data import library_versions
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer.maps import realism_scorer
-from morphtransfer.wrapper import CrossDomainTransferWrapper
 from morphtransfer.zoo import load_policy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from handmade_maps import index_maps, mapped_env  # noqa: E402  (H0 copies motors as there)
 from selection_study import spearman  # noqa: E402  (the one rank correlation of the studies)
 
 OUT = Path(__file__).resolve().parent.parent / "results" / "pairing" / "ant-5leg-handmade-tables.json"
@@ -73,16 +73,14 @@ def main() -> None:
     pair = morphtransfer_envs.get_pair(PAIR)
     policy = load_policy(pair.source_id)
     source, target = gym.make(pair.source_id), gym.make(pair.target_id)
-    spaces = ((source.observation_space, source.action_space), (target.observation_space, target.action_space))
     score = realism_scorer(load_transfer_config(PAIR), policy, source, target)
     rows = {}
     for name, (leg3_from, mirrored, copies, signs) in TABLES.items():
-        index, sign = np.array(copies), np.array(signs, dtype=np.float32)
-        maps = FunctionMaps(*spaces, state_map(leg3_from, mirrored), lambda x, a, index=index, sign=sign: a[..., index] * sign)
-        result = evaluate_in_env(CrossDomainTransferWrapper(target, maps), policy, args.episodes, args.seed)
+        env = mapped_env(target, source, state_map(leg3_from, mirrored), index_maps([], copies, signs)[1])
+        result = evaluate_in_env(env, policy, args.episodes, args.seed)
         rows[name] = {"source_to_target": copies, "source_to_target_signs": signs, "leg3_from": leg3_from, "mirrored_ankle": mirrored,
                       "returns": result["returns"], "return_mean": result["return_mean"], "return_std": result["return_std"],
-                      "realism": score(maps)}
+                      "realism": score(env.maps)}
         print(f"{name}: {result['return_mean']:.1f} +- {result['return_std']:.1f}, realism {rows[name]['realism']:.3f}", flush=True)
     rho = spearman([r["realism"] for r in rows.values()], [r["return_mean"] for r in rows.values()])
     out = {"pair": PAIR, "episodes": args.episodes, "seeds": [args.seed, args.seed + args.episodes - 1], "versions": library_versions(),

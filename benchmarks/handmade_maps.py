@@ -6,8 +6,9 @@ A reference for the learned maps, not a method (it needs a person who knows both
 robots): G0 keeps the target observation entries that the source robot also has
 (dropping the added limb's joint angles, velocities and contact forces), H0 copies each
 source motor's command to the target motors the pair config's ``action_prior`` names
-(the added limb copies its neighbour, or is held still where the table's sign is 0). Writes ``results/handmade-maps.json``, and prints the returns
-next to the source policy's own (oracle) and uniform random actions in the target.
+(the added limb copies its neighbour, or is held still where the table's sign is 0).
+Writes ``results/handmade-maps.json``, and prints the returns next to the source
+policy's own (oracle) and uniform random actions in the target.
 """
 
 from __future__ import annotations
