@@ -2,8 +2,8 @@
 
     python benchmarks/diagnose_maps.py PAIR MODEL.pt --data DATA_DIR [--episodes 2]
 
-For a fitted model of ``halfcheetah-3leg`` or ``swimmer-4link`` (the pairs of
-``benchmarks/handmade_maps.py``), prints
+For a fitted model of a pair of ``benchmarks/handmade_maps.py`` (H0 is the joint table the
+model was fitted with, else the pair config's), prints
 
 * per source dimension, on 5000 states of the target's random-action dataset
   (``DATA_DIR/target.npz``): the mean |G(y) - G0(y)| and the mean of G(y), both in the
@@ -46,7 +46,10 @@ def main() -> None:
     env = gym.make(pair.target_id)
     wrapper = CrossDomainTransferWrapper.load(args.model, env)
     policy = load_policy(pair.source_id)
-    G0, H0 = index_maps(STATE_INDEX[args.pair], load_transfer_config(args.pair).action_prior.source_to_target)
+    prior = wrapper.maps.config.action_prior  # the model's own table (and signs), which may differ from the pair config's
+    if not prior.source_to_target:
+        prior = load_transfer_config(args.pair).action_prior
+    G0, H0 = index_maps(STATE_INDEX[args.pair], prior.source_to_target, prior.signs("source_to_target"))
 
     target = Transitions.load(Path(args.data) / "target.npz")
     y = target.obs[np.random.default_rng(0).choice(len(target), min(5000, len(target)), replace=False)]

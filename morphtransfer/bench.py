@@ -147,6 +147,8 @@ def _identity(full: TransferConfig) -> dict[str, Any]:
         del config["train"]["ema_decay"]
     if full.ensemble.members == 1:  # a single fit: likewise
         del config["ensemble"]
+    if not full.shared_state.source:  # every state entry learned: likewise
+        del config["shared_state"]
     if full.train.adversarial_data == "all":  # the loop's behaviour before the option
         del config["train"]["adversarial_data"]
     config["train"]["effect_loss"] = full.resolved_effect_loss()  # "auto" and the value it gives are the same run

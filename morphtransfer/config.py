@@ -507,6 +507,41 @@ class ActionPriorConfig:
         return bool(self.source_to_target or self.target_to_source)
 
 
+@dataclass
+class SharedStateConfig:
+    """Observation entries the two robots share, which the state maps copy instead of learning (optional prior).
+
+    ``target[i]`` is the target observation entry that is source entry ``source[i]``:
+    G(y) gives ``x[source[i]] = y[target[i]]`` and F(x) gives ``y[target[i]] = x[source[i]]``,
+    in raw units (the copy goes through both normalisers exactly); the networks learn
+    every other entry. Two robots made from one another by editing a model keep a body
+    whose entries read alike in both: the ant's torso (height, orientation and
+    velocities), which learned state maps do not recover (results/README.md). Empty
+    lists (the default): every entry is learned. Any method's F and G take it.
+    """
+
+    source: list[int] = field(default_factory=list)
+    target: list[int] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if len(self.source) != len(self.target):
+            raise ValueError(f"shared_state.source has {len(self.source)} entries and shared_state.target {len(self.target)}: "
+                             "give one target entry per source entry")
+        for name in ("source", "target"):
+            index = getattr(self, name)
+            for i in index:
+                _check_range(f"shared_state.{name}", i, 0)
+            if len(set(index)) != len(index):
+                raise ValueError(f"shared_state.{name} names an entry twice: {sorted(i for i in set(index) if index.count(i) > 1)}")
+
+    def check_dims(self, source_dim: int, target_dim: int) -> None:
+        """Raise ``ValueError`` unless every entry is inside the source's and target's observations."""
+        for name, dim in (("source", source_dim), ("target", target_dim)):
+            bad = [i for i in getattr(self, name) if i >= dim]
+            if bad:
+                raise ValueError(f"shared_state.{name}: entries {bad} are outside the {name} observation's {dim} dims")
+
+
 #: which transitions the adversarial terms see (:attr:`TrainConfig.adversarial_data`)
 ADVERSARIAL_DATA = ("all", "random")
 #: whose policy rollouts a round adds to the unpaired data (:attr:`RoundsConfig.policy_data`)
@@ -599,6 +634,7 @@ class TransferConfig:
     selection: SelectionConfig = field(default_factory=SelectionConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     action_prior: ActionPriorConfig = field(default_factory=ActionPriorConfig)
+    shared_state: SharedStateConfig = field(default_factory=SharedStateConfig)
     rounds: RoundsConfig = field(default_factory=RoundsConfig)
     ensemble: EnsembleConfig = field(default_factory=EnsembleConfig)
 
@@ -621,6 +657,7 @@ class TransferConfig:
 _NESTED.update(
     {
         ("TransferConfig", "action_prior"): ActionPriorConfig,
+        ("TransferConfig", "shared_state"): SharedStateConfig,
         ("TransferConfig", "data"): DataConfig,
         ("TransferConfig", "nets"): NetConfig,
         ("TransferConfig", "inverse_dynamics"): InverseDynamicsConfig,

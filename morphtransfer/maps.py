@@ -128,6 +128,7 @@ class TransferMaps:
               names: tuple[str | None, str | None] = (None, None), device: str | torch.device = "cpu") -> TransferMaps:
         """Untrained maps of ``config.method``, initialised from ``config.seed``."""
         model = build_model(config, source_spaces, target_spaces, [config.seed]).to(device)
+        model.set_shared_state(config.shared_state, [source_normalizer], [target_normalizer])
         return cls(model, config, source_spaces, target_spaces, source_normalizer, target_normalizer, names=names)
 
     # ------------------------------------------------------------------ translation
@@ -346,8 +347,13 @@ def _member_batch(values: np.ndarray, device: torch.device) -> torch.Tensor:
 def build_model(config: TransferConfig, source_spaces: tuple[gym.spaces.Box, gym.spaces.Box],
                 target_spaces: tuple[gym.spaces.Box, gym.spaces.Box], seeds: Sequence[int],
                 action_priors: Sequence[ActionPriorConfig] | None = None) -> TransferModel:
-    """The networks of ``config.method`` for these spaces, one member per seed (with its own action prior, if given)."""
+    """The networks of ``config.method`` for these spaces, one member per seed (with its own action prior, if given).
+
+    The shared state entries (``config.shared_state``) are checked against the spaces here; their copies are set
+    with the normalisers (:meth:`TransferModel.set_shared_state`), which the data give.
+    """
     (obs, act), (tobs, tact) = source_spaces, target_spaces
+    config.shared_state.check_dims(obs.shape[0], tobs.shape[0])
     return get_method(config.method).build(obs.shape[0], act.low, act.high, tobs.shape[0], tact.low, tact.high, config.nets,
                                            action_prior=list(action_priors) if action_priors else config.action_prior,
                                            seeds=list(seeds))
@@ -577,6 +583,8 @@ def fit_members(
             source_data = dataclasses.replace(source_data, normalizer=init.source_normalizer)
             target_data = dataclasses.replace(target_data, normalizer=init.target_normalizer)
         data.append((source_data, target_data))
+
+    model.set_shared_state(base.shared_state, [s.normalizer for s, _ in data], [t.normalizer for _, t in data])
 
     def maps_of(k: int, member: TransferModel) -> TransferMaps:
         return TransferMaps(member, configs[k], *spaces, data[k][0].normalizer, data[k][1].normalizer, names=(src.name, tgt.name))

@@ -23,7 +23,7 @@ import torch
 from torch import nn
 
 from morphtransfer import losses
-from morphtransfer.config import ActionPriorConfig, LossWeights, NetConfig
+from morphtransfer.config import ActionPriorConfig, LossWeights, NetConfig, SharedStateConfig
 from morphtransfer.nets import ActionMap, Discriminator, ForwardModel, InverseDynamics, MemberLinear, StateMap, stack_members
 
 
@@ -89,6 +89,27 @@ class TransferModel(nn.Module):
             self.register_buffer(name, torch.as_tensor(value, device=device), persistent=False)
         self.has_action_prior = True
 
+    def set_shared_state(self, shared: SharedStateConfig, source_normalizers: Sequence[Any], target_normalizers: Sequence[Any]) -> None:
+        """G and F copy the entries both robots share (``shared``) instead of learning them, one normaliser pair a member.
+
+        In normalised units the copy of ``y_t`` into ``x_s`` is ``y_t * sd_y,t / sd_x,s + (mu_y,t - mu_x,s) / sd_x,s``
+        (and the other way for F), so that in raw units it is exact.
+        """
+        if not shared.source:
+            return
+        if not len(source_normalizers) == len(target_normalizers) == self.members:
+            raise ValueError(f"{len(source_normalizers)} source and {len(target_normalizers)} target normalisers for {self.members} members")
+        src, tgt = np.asarray(shared.source), np.asarray(shared.target)
+        device = next(self.parameters()).device
+        as_rows = lambda rows: torch.as_tensor(np.stack(rows), dtype=torch.float32, device=device)  # noqa: E731
+        index = lambda i: torch.as_tensor(np.tile(i, (self.members, 1)), dtype=torch.long, device=device)  # noqa: E731
+        mx, sx = [np.asarray(n.mean)[src] for n in source_normalizers], [np.asarray(n.std)[src] for n in source_normalizers]
+        my, sy = [np.asarray(n.mean)[tgt] for n in target_normalizers], [np.asarray(n.std)[tgt] for n in target_normalizers]
+        self.G.pin(index(src), index(tgt), as_rows([b / a for a, b in zip(sx, sy)]),
+                   as_rows([(c - b) / a for a, b, c in zip(sx, mx, my)]))
+        self.F.pin(index(tgt), index(src), as_rows([a / b for a, b in zip(sx, sy)]),
+                   as_rows([(c - d) / b for b, c, d in zip(sy, mx, my)]))
+
     def member(self, k: int) -> TransferModel:
         """Member ``k`` alone, as a one-member model (a single-seed model)."""
         one = copy.deepcopy(self)
@@ -100,6 +121,8 @@ class TransferModel(nn.Module):
         if self.has_action_prior:
             for name in ("_prior_u_index", "_prior_a_index", "_prior_u_sign", "_prior_a_sign"):
                 setattr(one, name, getattr(self, name)[k : k + 1].clone())
+        one.F.pin_member(k)
+        one.G.pin_member(k)
         one.members = 1
         return one
 

@@ -65,14 +65,40 @@ def stack_members(models: Sequence[nn.Module], into: nn.Module) -> nn.Module:
 
 
 class StateMap(nn.Module):
-    """A state map between domains (F: X -> Y or G: Y -> X), normalised in and out."""
+    """A state map between domains (F: X -> Y or G: Y -> X), normalised in and out.
+
+    :meth:`pin` makes some output entries affine copies of input entries (the entries both
+    robots share, :class:`~morphtransfer.config.SharedStateConfig`); the network gives the rest.
+    """
 
     def __init__(self, in_dim: int, out_dim: int, hidden: Sequence[int], members: int = 1):
         super().__init__()
         self.net = mlp(in_dim, out_dim, hidden, members=members)
+        self.pinned = False
+
+    def pin(self, out_index: torch.Tensor, in_index: torch.Tensor, scale: torch.Tensor, shift: torch.Tensor) -> None:
+        """``out[..., out_index] = state[..., in_index] * scale + shift``, each ``[members, entries]`` (a member's own
+        normalisers give its scale and shift). Not saved in the state dict: the config and the normalisers give it."""
+        for name, value in (("_pin_out", out_index), ("_pin_in", in_index), ("_pin_scale", scale), ("_pin_shift", shift)):
+            self.register_buffer(name, value, persistent=False)
+        self.pinned = True
+
+    def pin_member(self, k: int) -> None:
+        """Keep member ``k``'s pinned entries alone (for :meth:`TransferModel.member`)."""
+        if self.pinned:
+            for name in ("_pin_out", "_pin_in", "_pin_scale", "_pin_shift"):
+                setattr(self, name, getattr(self, name)[k : k + 1].clone())
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
-        return self.net(state)
+        out = self.net(state)
+        if not self.pinned:
+            return out
+        one = state.dim() == 2  # [batch, dim]: a one-member map
+        s, o = (state[None], out[None]) if one else (state, out)
+        rows = lambda index: index[:, None, :].expand(*s.shape[:-1], index.shape[-1])  # noqa: E731
+        copied = torch.gather(s, -1, rows(self._pin_in)) * self._pin_scale[:, None, :] + self._pin_shift[:, None, :]
+        o = o.scatter(-1, rows(self._pin_out), copied)
+        return o[0] if one else o
 
 
 class Discriminator(nn.Module):

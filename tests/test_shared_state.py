@@ -1,0 +1,81 @@
+"""``shared_state``: observation entries both robots share, copied by G and F instead of learned."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from morphtransfer import CrossDomainTransferWrapper, fit_seeds
+from morphtransfer.bench import _identity
+from morphtransfer.config import SharedStateConfig
+from morphtransfer_envs.synthetic import find_linear_env
+from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config, untrained_maps
+
+#: the synthetic target observes y = [p, W x]: its first two entries are the source's position x[0:2]
+POSITION = ["shared_state.source=[0,1]", "shared_state.target=[0,1]"]
+
+
+def test_config_checks_the_entries():
+    with pytest.raises(ValueError, match="one target entry per source entry"):
+        SharedStateConfig(source=[0, 1], target=[0])
+    with pytest.raises(ValueError, match=r"shared_state.target names an entry twice: \[2\]"):
+        SharedStateConfig(source=[0, 1], target=[2, 2])
+    with pytest.raises(ValueError, match="shared_state.source"):
+        SharedStateConfig(source=[-1], target=[0])
+    with pytest.raises(ValueError, match=r"entries \[6\] are outside the target observation's 6 dims"):
+        tiny_config("shared_state.source=[0]", "shared_state.target=[6]").shared_state.check_dims(4, 6)
+
+
+def test_untrained_maps_copy_the_shared_entries_exactly_in_raw_units(synthetic_data):
+    source, target = synthetic_data
+    maps = untrained_maps(tiny_config("shared_state.source=[0,3]", "shared_state.target=[5,1]"), source, target)
+    y = target.obs[:50]
+    x = maps.translate_observation(y)
+    np.testing.assert_allclose(x[:, [0, 3]], y[:, [5, 1]], rtol=1e-5, atol=1e-5)
+    assert np.abs(x[:, 1] - y[:, 1]).max() > 0.1  # the other entries are the network's
+    norm_x, norm_y = maps.source_normalizer, maps.target_normalizer
+    with torch.no_grad():
+        y_back = maps.model.F(torch.as_tensor(((x - norm_x.mean) / norm_x.std).astype(np.float32))[None])[0].numpy() * norm_y.std + norm_y.mean
+    np.testing.assert_allclose(y_back[:, [5, 1]], x[:, [0, 3]], rtol=1e-5, atol=1e-5)
+
+
+def test_a_fit_keeps_the_copy_learns_the_rest_and_saves_it(synthetic_data, tmp_path):
+    torch.set_num_threads(1)
+    source, target = synthetic_data
+    config = tiny_config(*POSITION)
+    wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, method="ecc", config=config, seed=0)
+    untrained = untrained_maps(config, source, target).model
+    wrapper.fit(source, target, progress=False)
+    assert not all(torch.equal(a, b) for a, b in zip(untrained.G.parameters(), wrapper.maps.model.G.parameters()))
+    truth = find_linear_env(gym.make(TARGET_ID))
+    error = truth.state_map_error(wrapper.maps.translate_observation, target.obs[:500], source.normalizer.std)
+    assert error[:2].max() < 1e-5  # the position: the known answer, exactly
+    path = tmp_path / "shared.pt"
+    wrapper.save(path)
+    loaded = CrossDomainTransferWrapper.load(path, gym.make(TARGET_ID))
+    assert loaded.config.shared_state.source == [0, 1]
+    np.testing.assert_array_equal(loaded.maps.translate_observation(target.obs[:20]), wrapper.maps.translate_observation(target.obs[:20]))
+
+
+def test_each_batched_member_copies_with_its_own_normalisers():
+    torch.set_num_threads(1)
+    config = tiny_config(*POSITION, "train.phase1_steps=20", "train.phase2_steps=20", "inverse_dynamics.steps=20")
+    members = fit_seeds(SOURCE_ID, TARGET_ID, [0, 1], config=config, progress=False)
+    means = [maps.source_normalizer.mean for maps, _ in members]
+    assert not np.allclose(means[0], means[1])  # their own data: the copies' constants differ
+    y = np.random.default_rng(0).normal(size=(30, 6)).astype(np.float32)
+    for maps, _ in members:
+        np.testing.assert_allclose(maps.translate_observation(y)[:, :2], y[:, :2], rtol=1e-5, atol=1e-4)
+
+
+def test_entries_outside_the_robots_fail_before_any_data_is_collected():
+    with pytest.raises(ValueError, match=r"shared_state.source: entries \[4\] are outside the source observation's 4 dims"):
+        fit_seeds(SOURCE_ID, TARGET_ID, [0], config=tiny_config("shared_state.source=[4]", "shared_state.target=[0]"),
+                  progress=False)
+
+
+def test_runs_without_shared_entries_keep_their_bench_keys():
+    assert "shared_state" not in _identity(tiny_config())
+    assert _identity(tiny_config(*POSITION))["shared_state"] == {"source": [0, 1], "target": [0, 1]}
