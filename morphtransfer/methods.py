@@ -100,15 +100,13 @@ class TransferModel(nn.Module):
         if not len(source_normalizers) == len(target_normalizers) == self.members:
             raise ValueError(f"{len(source_normalizers)} source and {len(target_normalizers)} target normalisers for {self.members} members")
         src, tgt = np.asarray(shared.source), np.asarray(shared.target)
+        mx, sx = (np.stack([np.asarray(getattr(n, f))[src] for n in source_normalizers]) for f in ("mean", "std"))  # [members, n]
+        my, sy = (np.stack([np.asarray(getattr(n, f))[tgt] for n in target_normalizers]) for f in ("mean", "std"))
         device = next(self.parameters()).device
-        as_rows = lambda rows: torch.as_tensor(np.stack(rows), dtype=torch.float32, device=device)  # noqa: E731
+        rows = lambda v: torch.as_tensor(v, dtype=torch.float32, device=device)  # noqa: E731
         index = lambda i: torch.as_tensor(np.tile(i, (self.members, 1)), dtype=torch.long, device=device)  # noqa: E731
-        mx, sx = [np.asarray(n.mean)[src] for n in source_normalizers], [np.asarray(n.std)[src] for n in source_normalizers]
-        my, sy = [np.asarray(n.mean)[tgt] for n in target_normalizers], [np.asarray(n.std)[tgt] for n in target_normalizers]
-        self.G.pin(index(src), index(tgt), as_rows([b / a for a, b in zip(sx, sy)]),
-                   as_rows([(c - b) / a for a, b, c in zip(sx, mx, my)]))
-        self.F.pin(index(tgt), index(src), as_rows([a / b for a, b in zip(sx, sy)]),
-                   as_rows([(c - d) / b for b, c, d in zip(sy, mx, my)]))
+        self.G.pin(index(src), index(tgt), rows(sy / sx), rows((my - mx) / sx))
+        self.F.pin(index(tgt), index(src), rows(sx / sy), rows((mx - my) / sy))
 
     def member(self, k: int) -> TransferModel:
         """Member ``k`` alone, as a one-member model (a single-seed model)."""
