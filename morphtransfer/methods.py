@@ -104,7 +104,7 @@ class TransferModel(nn.Module):
         my, sy = (np.stack([np.asarray(getattr(n, f))[tgt] for n in target_normalizers]) for f in ("mean", "std"))
         device = next(self.parameters()).device
         rows = lambda v: torch.as_tensor(v, dtype=torch.float32, device=device)  # noqa: E731
-        index = lambda i: torch.as_tensor(np.tile(i, (self.members, 1)), dtype=torch.long, device=device)  # noqa: E731
+        index = lambda i: torch.as_tensor(i, dtype=torch.long, device=device)  # noqa: E731
         self.G.pin(index(src), index(tgt), rows(sy / sx), rows((my - mx) / sx))
         self.F.pin(index(tgt), index(src), rows(sx / sy), rows((mx - my) / sy))
 

@@ -77,28 +77,25 @@ class StateMap(nn.Module):
         self.pinned = False
 
     def pin(self, out_index: torch.Tensor, in_index: torch.Tensor, scale: torch.Tensor, shift: torch.Tensor) -> None:
-        """``out[..., out_index] = state[..., in_index] * scale + shift``, each ``[members, entries]`` (a member's own
-        normalisers give its scale and shift). Not saved in the state dict: the config and the normalisers give it."""
+        """``out[..., out_index] = state[..., in_index] * scale + shift``: the indices ``[entries]``, the same for every
+        member; ``scale`` and ``shift`` ``[members, entries]`` (a member's own normalisers give them). Not saved in the
+        state dict: the config and the normalisers give it."""
         for name, value in (("_pin_out", out_index), ("_pin_in", in_index), ("_pin_scale", scale), ("_pin_shift", shift)):
             self.register_buffer(name, value, persistent=False)
         self.pinned = True
 
     def pin_member(self, k: int) -> None:
-        """Keep member ``k``'s pinned entries alone (for :meth:`TransferModel.member`)."""
+        """Keep member ``k``'s scale and shift alone (for :meth:`TransferModel.member`)."""
         if self.pinned:
-            for name in ("_pin_out", "_pin_in", "_pin_scale", "_pin_shift"):
-                setattr(self, name, getattr(self, name)[k : k + 1].clone())
+            self._pin_scale, self._pin_shift = self._pin_scale[k : k + 1].clone(), self._pin_shift[k : k + 1].clone()
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
         out = self.net(state)
         if not self.pinned:
             return out
-        one = state.dim() == 2  # [batch, dim]: a one-member map
-        s, o = (state[None], out[None]) if one else (state, out)
-        rows = lambda index: index[:, None, :].expand(*s.shape[:-1], index.shape[-1])  # noqa: E731
-        copied = torch.gather(s, -1, rows(self._pin_in)) * self._pin_scale[:, None, :] + self._pin_shift[:, None, :]
-        o = o.scatter(-1, rows(self._pin_out), copied)
-        return o[0] if one else o
+        # [members, batch, dim], or [batch, dim] for a one-member map
+        scale, shift = (self._pin_scale[0], self._pin_shift[0]) if state.dim() == 2 else (self._pin_scale[:, None], self._pin_shift[:, None])
+        return out.index_copy(-1, self._pin_out, state[..., self._pin_in] * scale + shift)
 
 
 class Discriminator(nn.Module):
