@@ -147,8 +147,10 @@ def _identity(full: TransferConfig) -> dict[str, Any]:
         del config["train"]["ema_decay"]
     if full.ensemble.members == 1:  # a single fit: likewise
         del config["ensemble"]
-    if not full.shared_state.source:  # every state entry learned: likewise
+    if not full.shared_state.source and full.shared_state.derive == "none":  # every state entry learned: likewise
         del config["shared_state"]
+    elif full.shared_state.derive == "none":  # the entries given: the key of runs made before they could be derived
+        del config["shared_state"]["derive"]
     if full.train.adversarial_data == "all":  # the loop's behaviour before the option
         del config["train"]["adversarial_data"]
     config["train"]["effect_loss"] = full.resolved_effect_loss()  # "auto" and the value it gives are the same run
@@ -411,6 +413,7 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
         chosen = {first.criterion: (handmade_maps(first.pair, config), {})}
         checkpoints: list[dict[str, Any]] = []
         action_prior: dict[str, Any] = {"found_by": "the pair config's action_prior"}
+        shared_state: dict[str, Any] = {}
     else:
         others = [r.criterion for r in runs[1:] if r.criterion not in config.selection.scored]
         if others:
@@ -422,7 +425,7 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
         chosen = {first.criterion: (maps, report.selection)}
         for r in runs[1:]:
             chosen[r.criterion] = (recorded_choice(maps, report, r.criterion), report.selection["recorded_best"][r.criterion])
-        action_prior = report.action_prior
+        action_prior, shared_state = report.action_prior, report.shared_state
         # every scored checkpoint's score under each criterion: how well a reward-free score ranks a fit's checkpoints
         checkpoints = [{k: h[k] for k in ("step", "where", "scores")} for h in report.history if "scores" in h]
     fit_seconds = time.time() - start
@@ -434,6 +437,8 @@ def run_group(runs: Sequence[Run], data_dir: str | None = None) -> list[dict[str
         record = {"run": dataclasses.asdict(r), "key": key, **_evaluation(r.pair, r.config().eval, maps, policy), "selection": selection,
                   "action_prior": action_prior, "fit_seconds": round(fit_seconds, 1), "seconds": round(time.time() - start, 1),
                   "machine": machine()}
+        if shared_state:
+            record["shared_state"] = shared_state
         if len(runs) > 1:
             record["fit_shared_with"] = [k for k in keys if k != key]
         if checkpoints:

@@ -94,16 +94,25 @@ def cmd_pairs(args: argparse.Namespace) -> int:
 
 
 def cmd_pairing(args: argparse.Namespace) -> int:
-    """Print the action prior derived from the two robots' MuJoCo models, why, and as YAML."""
+    """Print the action prior derived from the two robots' MuJoCo models and the state entries they share, why, and as YAML."""
     from morphtransfer.domains import as_domain
     from morphtransfer.pairing import derive_action_prior
+    from morphtransfer.shared_state import derive_shared_state
 
     pair = _pair(args)
-    derived = derive_action_prior(*(as_domain(env_id, role).make_env(role) for role, env_id in
-                                    (("source", pair.source_id), ("target", pair.target_id))))
+    robots = [as_domain(env_id, role).make_env(role) for role, env_id in (("source", pair.source_id), ("target", pair.target_id))]
+    derived = derive_action_prior(*robots)
     print(derived.report())
     prior = dataclasses.asdict(derived.prior)
-    print("\n# for the pair's config:\naction_prior:\n" + "".join(f"  {k}: {v}\n" for k, v in prior.items() if v), end="")
+    yaml_lines = "action_prior:\n" + "".join(f"  {k}: {v}\n" for k, v in prior.items() if v)
+    try:
+        shared = derive_shared_state(*robots)
+    except ValueError as exc:  # robots without a probeable root (robosuite's arms) share no derived entries
+        print(f"shared state entries: none derived ({exc})")
+    else:
+        print(shared.report())
+        yaml_lines += f"shared_state:  # or shared_state.derive: root\n  source: {shared.prior.source}\n  target: {shared.prior.target}\n"
+    print("\n# for the pair's config:\n" + yaml_lines, end="")
     return 0
 
 
@@ -375,6 +384,8 @@ def cmd_transfer(args: argparse.Namespace) -> int:
                                  "member_checkpoints": [[h for h in r.history if "selection_score" in h] for r in report.members]}
         if report.action_prior:
             extra["action_prior"] = report.action_prior
+        if report.shared_state:
+            extra["shared_state"] = report.shared_state
         if report.members and report.members[0].action_prior:  # each member's pairing (a discovered one is its own)
             extra["ensemble"]["action_priors"] = [r.action_prior for r in report.members]
         if report.rounds:

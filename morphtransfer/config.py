@@ -507,6 +507,10 @@ class ActionPriorConfig:
         return bool(self.source_to_target or self.target_to_source)
 
 
+#: how :class:`SharedStateConfig` finds its entries: as given, or read off the envs' root state
+SHARED_STATE_DERIVE = ("none", "root")
+
+
 @dataclass
 class SharedStateConfig:
     """Observation entries the two robots share, which the state maps copy instead of learning (optional prior).
@@ -518,12 +522,22 @@ class SharedStateConfig:
     whose entries read alike in both: the ant's torso (height, orientation and
     velocities), which learned state maps do not recover (results/README.md). Empty
     lists (the default): every entry is learned. Any method's F and G take it.
+
+    ``derive: root`` reads the lists off the two MuJoCo envs instead, before any data
+    is collected: the entries that read the root body's state alone
+    (:func:`morphtransfer.shared_state.derive_shared_state`); the fit saves them as the
+    lists it used. ``derive: none`` (the default) takes the lists as given.
     """
 
     source: list[int] = field(default_factory=list)
     target: list[int] = field(default_factory=list)
+    derive: str = "none"
 
     def __post_init__(self) -> None:
+        _check_choice("shared_state.derive", self.derive, SHARED_STATE_DERIVE)
+        if self.derive != "none" and (self.source or self.target):
+            raise ValueError(f"shared_state.derive: {self.derive!r} reads the shared entries off the envs, and "
+                             "shared_state.source/target give them too: give one or the other")
         if len(self.source) != len(self.target):
             raise ValueError(f"shared_state.source has {len(self.source)} entries and shared_state.target {len(self.target)}: "
                              "give one target entry per source entry")

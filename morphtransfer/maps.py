@@ -531,12 +531,13 @@ def fit_members(
     seeds = [c.seed for c in configs]
     sources, targets = _per_member(source, "source", len(configs)), _per_member(target, "target", len(configs))
     src, tgt = sources[0], targets[0]
+    configs, shared_found = _with_shared_state(configs, src, tgt)
     priors = _with_action_priors(configs, sources, targets, policy, progress, device)
     configs = [c for c, _, _ in priors]
     if init is None and all(fitted is not None for _, _, fitted in priors):
         # discovery already fitted each config (same seed, data and prior) as one of its candidates
         for _, found, (_, report) in priors:
-            report.action_prior = dict(found)
+            report.action_prior, report.shared_state = dict(found), dict(shared_found)
         return [fitted for _, _, fitted in priors]
     base = configs[0]
     if base.rounds.rounds and policy is None:
@@ -604,7 +605,7 @@ def fit_members(
     out = []
     for k, (maps, report, (_, found, _)) in enumerate(zip(members(), reports, priors)):
         maps.selection = dict(report.selection)
-        report.action_prior = dict(found)
+        report.action_prior, report.shared_state = dict(found), dict(shared_found)
         if base.rounds.rounds:
             from morphtransfer.rounds import refine
 
@@ -739,6 +740,32 @@ def _pick_member(ensemble: EnsembleMaps, score: Callable[[Any], float]) -> Ensem
 
 
 Fitted = tuple["TransferMaps", FitReport]
+
+
+def _with_shared_state(configs: list[TransferConfig], source: Domain, target: Domain) -> tuple[list[TransferConfig], dict[str, Any]]:
+    """The configs with the shared state entries read off the envs where ``shared_state.derive`` asks, and how they were found.
+
+    The members of one fit share their config's ``shared_state``, so the entries are read once.
+    """
+    shared = configs[0].shared_state
+    if shared.derive == "none":
+        return configs, ({"found_by": "given in the config", "source": shared.source, "target": shared.target}
+                         if shared.source else {})
+    from morphtransfer.shared_state import derive_shared_state
+
+    robots = []
+    for role, domain in (("source", source), ("target", target)):
+        if domain.env is None:
+            raise ValueError(f"shared_state.derive: {shared.derive!r} reads the shared entries off the robots' envs, and the "
+                             f"{role} domain is data alone ({domain.name}): give shared_state.source and shared_state.target")
+        robots.append(domain.make_env(role))
+    try:
+        derived = derive_shared_state(*robots)
+    finally:
+        for robot, domain in zip(robots, (source, target)):
+            if robot is not domain.env:  # made here, not the caller's instance
+                robot.close()
+    return [dataclasses.replace(c, shared_state=derived.prior) for c in configs], derived.as_dict()
 
 
 def _with_action_priors(configs: list[TransferConfig], sources: list[Domain], targets: list[Domain], policy: Any = None,

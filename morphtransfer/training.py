@@ -53,6 +53,7 @@ class FitReport:
     throughput: list[dict] = field(default_factory=list)
     inverse_dynamics: dict = field(default_factory=dict)
     action_prior: dict = field(default_factory=dict)  #: the pairing a method with a prior used, and how it was found
+    shared_state: dict = field(default_factory=dict)  #: the state entries the maps copied (config.shared_state), and how they were found
     rounds: list[dict] = field(default_factory=list)  #: the policy-data rounds after the fit (config.rounds), one record each
     #: per criterion of ``selection.record``: the one-member state dict of the checkpoint it would have chosen
     #: (its score and place are in ``selection["recorded_best"]``). Not written with the report; read it as maps

@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from morphtransfer import fit, load_transfer_config
-from morphtransfer.config import ActionPriorConfig
+from morphtransfer.config import ActionPriorConfig, SharedStateConfig
 from morphtransfer.pairing import action_changing_wrapper, align, derive_action_prior, motors, mujoco_model, open_candidates
 from morphtransfer_envs.morphologies._spec import load_stock, move_actuators_to_end
 from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config
@@ -236,8 +236,9 @@ def test_the_pairing_command_prints_a_table_the_config_reads(capsys):
 
     assert main(["pairing", "swimmer-4link"]) == 0
     out = capsys.readouterr().out
-    table = yaml.safe_load(out[out.index("action_prior:"):])["action_prior"]
-    assert ActionPriorConfig(**table) == derived("swimmer-4link").prior
+    config = yaml.safe_load(out[out.index("action_prior:"):])
+    assert ActionPriorConfig(**config["action_prior"]) == derived("swimmer-4link").prior
+    assert SharedStateConfig(**config["shared_state"]) == SharedStateConfig([0, 1, 2, 5, 6, 7], [0, 1, 2, 6, 7, 8])  # the head
     assert main(["pairing", "pointmass-linear"]) == 2 and "not a MuJoCo model" in capsys.readouterr().err
 
 

@@ -7,14 +7,20 @@ import numpy as np
 import pytest
 import torch
 
-from morphtransfer import CrossDomainTransferWrapper, fit_seeds
+import morphtransfer_envs
+from morphtransfer import CrossDomainTransferWrapper, fit, fit_seeds
 from morphtransfer.bench import _identity
-from morphtransfer.config import SharedStateConfig
+from morphtransfer.config import SharedStateConfig, load_transfer_config
+from morphtransfer.shared_state import derive_shared_state, root_reads
 from morphtransfer_envs.synthetic import find_linear_env
 from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config, untrained_maps
 
 #: the synthetic target observes y = [p, W x]: its first two entries are the source's position x[0:2]
 POSITION = ["shared_state.source=[0,1]", "shared_state.target=[0,1]"]
+#: a pair fit of seconds: what is checked is which entries it copies, not how well it transfers
+SMALL_FIT = ["method=dcc-table", "data.episodes=2", "data.max_episode_steps=50", "data.workers=1", "inverse_dynamics.steps=20",
+             "train.iterations=1", "train.phase1_steps=10", "train.log_every=10", "train.select_every=10",
+             "selection.criterion=last"]
 
 
 def test_config_checks_the_entries():
@@ -79,3 +85,58 @@ def test_entries_outside_the_robots_fail_before_any_data_is_collected():
 def test_runs_without_shared_entries_keep_their_bench_keys():
     assert "shared_state" not in _identity(tiny_config())
     assert _identity(tiny_config(*POSITION))["shared_state"] == {"source": [0, 1], "target": [0, 1]}
+    given = _identity(tiny_config(*POSITION))["shared_state"]
+    assert given == {"source": [0, 1], "target": [0, 1]}  # as keyed before the entries could be derived
+    assert _identity(tiny_config("shared_state.derive=root"))["shared_state"]["derive"] == "root"
+
+
+# ------------------------------------------------------------------ derive: root
+def _pair_envs(name: str) -> tuple[gym.Env, gym.Env]:
+    pair = morphtransfer_envs.get_pair(name)
+    return gym.make(pair.source_id), gym.make(pair.target_id)
+
+
+def test_the_root_entries_of_the_locomotion_pairs_are_their_torsos():
+    cheetah = derive_shared_state(*_pair_envs("halfcheetah-3leg"))
+    # the coordinates x, z; rootz, rooty; their velocities (the second back leg's entries sit before the target's)
+    assert cheetah.prior == SharedStateConfig([0, 1, 2, 3, 10, 11, 12], [0, 1, 2, 3, 13, 14, 15])
+    assert "1 <- 1 (qpos[1] (rootz))" in cheetah.report() and "root joints: rootx (slide), rootz (slide), rooty (hinge)" in cheetah.report()
+    ant = derive_shared_state(*_pair_envs("ant-5leg"))
+    # x, y, z, the quaternion, the six velocities; no contact force (each moves with the legs too)
+    assert ant.prior == SharedStateConfig([*range(7), *range(15, 21)], [*range(7), *range(17, 23)])
+    swimmer = derive_shared_state(*_pair_envs("swimmer-4link"))
+    assert swimmer.prior == SharedStateConfig([0, 1, 2, 5, 6, 7], [0, 1, 2, 6, 7, 8])
+    assert root_reads(gym.make(morphtransfer_envs.get_pair("ant-5leg").target_id)).joints == ["root (free)"]
+
+
+def test_robots_whose_roots_differ_or_that_are_not_mujoco_envs_share_nothing_by_name():
+    with pytest.raises(ValueError, match=r"the robots' roots differ \(source \['rootx \(slide\)'"):
+        derive_shared_state(gym.make(morphtransfer_envs.get_pair("halfcheetah-3leg").source_id),
+                            gym.make(morphtransfer_envs.get_pair("ant-5leg").target_id))
+    with pytest.raises(ValueError, match="not a MuJoCo env with an observation function"):
+        root_reads(gym.make(TARGET_ID))
+    with pytest.raises(ValueError, match="give one or the other"):
+        SharedStateConfig(source=[0], target=[0], derive="root")
+    with pytest.raises(ValueError, match="shared_state.derive: 'torso' is not one of"):
+        SharedStateConfig(derive="torso")
+
+
+def test_a_fit_reads_the_root_entries_off_the_envs_and_saves_them_as_the_lists_it_used():
+    torch.set_num_threads(1)
+    pair = morphtransfer_envs.get_pair("halfcheetah-3leg")
+    config = load_transfer_config("halfcheetah-3leg", overrides=[*SMALL_FIT, "shared_state.derive=root"])
+    maps, report = fit(pair.source_id, pair.target_id, config=config, progress=False)
+    assert maps.config.shared_state == SharedStateConfig([0, 1, 2, 3, 10, 11, 12], [0, 1, 2, 3, 13, 14, 15])
+    assert report.shared_state["found_by"].startswith("derived from the MuJoCo envs")
+    y = np.random.default_rng(0).normal(size=(20, 25)).astype(np.float32)
+    np.testing.assert_allclose(maps.translate_observation(y)[:, [0, 1, 2, 3, 10, 11, 12]], y[:, [0, 1, 2, 3, 13, 14, 15]],
+                               rtol=1e-5, atol=1e-4)
+    with pytest.raises(ValueError, match=r"the source domain is data alone .*give shared_state.source"):
+        fit(maps_data(pair.source_id), pair.target_id, config=config, progress=False)
+
+
+def maps_data(env_id: str):
+    """Two random episodes of ``env_id`` as a dataset alone (no env to read)."""
+    from morphtransfer.data import collect
+
+    return collect(env_id, 2, seed=0, max_episode_steps=20, progress=False)

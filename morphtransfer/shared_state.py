@@ -1,0 +1,159 @@
+"""Observation entries two robots share, read off their MuJoCo envs (``shared_state.derive: root``).
+
+A robot made from another by editing its model keeps the body the others hang from: the
+cheetah's and the ant's torso, the swimmer's head. The observation entries that read
+only that body's state (its position, orientation and velocities, and the coordinates
+an env prepends) mean the same in both robots, and the state maps can copy them
+(:class:`~morphtransfer.config.SharedStateConfig`) rather than learn them: learned maps
+read the torso worst (results/README.md).
+
+They are found by probing each env's observation function, as a finite difference:
+
+1. **Root state.** The joints of the bodies attached to the world (a free joint, or the
+   planar robots' slide and hinge joints) are the *root*; their ``qpos`` and ``qvel``
+   entries are the root state, every other ``qpos`` and ``qvel`` entry the limbs' state.
+2. **Reads.** Each state entry is moved by a small step at a reset state and the
+   observation recomputed (the base env's ``_get_obs()`` after ``mj_forward``, through
+   the env's observation wrappers). An observation entry is a *root entry* when it
+   moves with some root state entry and with no limb state entry; its *signature* is
+   how much it moves with each root state entry.
+3. **Pairs.** Both robots' roots must have the same joints (types, in order); a source
+   root entry copies the target root entry of the same signature (the first unpaired
+   one, in order). Entries of a signature only one robot has stay learned.
+
+Contact forces move with the limbs as well and are not root entries: they are learned.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from morphtransfer.config import SharedStateConfig
+
+PROBE_STEP = 1e-4  #: the step each state entry is moved by
+READ_TOLERANCE = 1e-7  #: an observation entry moving less than this (per unit of the step) does not read the entry
+SIGNATURE_TOLERANCE = 1e-3  #: two root entries read the root alike when their signatures differ by less than this
+
+_QPOS_SIZE = {mujoco.mjtJoint.mjJNT_FREE: 7, mujoco.mjtJoint.mjJNT_BALL: 4,
+              mujoco.mjtJoint.mjJNT_SLIDE: 1, mujoco.mjtJoint.mjJNT_HINGE: 1}
+_QVEL_SIZE = {mujoco.mjtJoint.mjJNT_FREE: 6, mujoco.mjtJoint.mjJNT_BALL: 3,
+              mujoco.mjtJoint.mjJNT_SLIDE: 1, mujoco.mjtJoint.mjJNT_HINGE: 1}
+
+
+@dataclass
+class RootReads:
+    """The observation entries of one env that read only its root's state."""
+
+    joints: list[str]  #: the root's joints, ``name (type)``, in model order
+    state: list[str]  #: the root state entries, its ``qpos`` then its ``qvel``, e.g. ``qpos[1] (rootz)``
+    entries: list[int]  #: observation entries that read the root alone
+    signatures: np.ndarray  #: ``[len(entries), len(state)]``: how much each moves per unit of each root state entry
+
+
+@dataclass
+class DerivedSharedState:
+    """The shared entries read off two envs, and what each reads."""
+
+    prior: SharedStateConfig
+    lines: list[str] = field(default_factory=list)
+
+    def report(self) -> str:
+        return "\n".join(["source entry <- target entry (what it reads of the root state):", *self.lines])
+
+    def as_dict(self) -> dict[str, Any]:
+        """The entries and the reasons, for results files."""
+        return {"found_by": "derived from the MuJoCo envs: the entries that read the root alone (morphtransfer.shared_state)",
+                "source": self.prior.source, "target": self.prior.target, "report": self.report().splitlines()}
+
+
+def _observe(env: gym.Env) -> np.ndarray:
+    """The env's observation of its simulator's current state, through its observation wrappers."""
+    base = env.unwrapped
+    mujoco.mj_forward(base.model, base.data)
+    mujoco.mj_rnePostConstraint(base.model, base.data)  # contact forces, which some observations read
+    obs = np.asarray(base._get_obs(), dtype=np.float64)
+    wrappers = []
+    while isinstance(env, gym.Wrapper):
+        wrappers.append(env)
+        env = env.env
+    for w in reversed(wrappers):  # innermost first, as a step passes them
+        if isinstance(w, gym.ObservationWrapper):
+            obs = np.asarray(w.observation(obs), dtype=np.float64)
+    return obs
+
+
+def root_reads(env: gym.Env, seed: int = 0) -> RootReads:
+    """Which of ``env``'s observation entries read its root's state alone (steps 1 and 2 of the module's docstring).
+
+    Raises ``ValueError`` for an env that is not a MuJoCo env with ``_get_obs`` (a
+    Gymnasium MuJoCo env), or whose model has no root joint.
+    """
+    base = env.unwrapped
+    model, data = getattr(base, "model", None), getattr(base, "data", None)
+    if not isinstance(model, mujoco.MjModel) or not callable(getattr(base, "_get_obs", None)):
+        raise ValueError(f"{type(base).__name__} is not a MuJoCo env with an observation function of its state (_get_obs): "
+                         "its shared entries cannot be read off it; give shared_state.source and shared_state.target")
+    root = [j for j in range(model.njnt) if model.body_parentid[model.jnt_bodyid[j]] == 0]
+    if not root:
+        raise ValueError(f"{type(base).__name__}'s model has no joint on a body attached to the world: no root state to share")
+    qpos_root = [a for j in root for a in range(model.jnt_qposadr[j], model.jnt_qposadr[j] + _QPOS_SIZE[model.jnt_type[j]])]
+    qvel_root = [a for j in root for a in range(model.jnt_dofadr[j], model.jnt_dofadr[j] + _QVEL_SIZE[model.jnt_type[j]])]
+    env.reset(seed=seed)
+    qpos0, qvel0 = data.qpos.copy(), data.qvel.copy()
+    obs0 = _observe(env)
+
+    def moved(vector: np.ndarray, i: int) -> np.ndarray:
+        vector[i] += PROBE_STEP
+        out = (_observe(env) - obs0) / PROBE_STEP
+        vector[i] -= PROBE_STEP
+        return out
+
+    try:
+        reads_qpos = np.stack([moved(data.qpos, i) for i in range(model.nq)], axis=1)
+        reads_qvel = np.stack([moved(data.qvel, i) for i in range(model.nv)], axis=1)
+    finally:
+        data.qpos[:], data.qvel[:] = qpos0, qvel0
+        mujoco.mj_forward(model, data)
+    on_root = np.concatenate([reads_qpos[:, qpos_root], reads_qvel[:, qvel_root]], axis=1)
+    limbs = np.concatenate([np.delete(reads_qpos, qpos_root, axis=1), np.delete(reads_qvel, qvel_root, axis=1)], axis=1)
+    reads_root = np.abs(on_root).max(axis=1) > READ_TOLERANCE
+    reads_limbs = np.abs(limbs).max(axis=1, initial=0.0) > READ_TOLERANCE
+    entries = [int(k) for k in np.flatnonzero(reads_root & ~reads_limbs)]
+    name = lambda j: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or str(j)  # noqa: E731
+    joints = [f"{name(j)} ({mujoco.mjtJoint(model.jnt_type[j]).name[6:].lower()})" for j in root]
+    state = [f"qpos[{a}] ({name(j)})" for j in root for a in range(model.jnt_qposadr[j], model.jnt_qposadr[j] + _QPOS_SIZE[model.jnt_type[j]])]
+    state += [f"qvel[{a}] ({name(j)})" for j in root for a in range(model.jnt_dofadr[j], model.jnt_dofadr[j] + _QVEL_SIZE[model.jnt_type[j]])]
+    return RootReads(joints, state, entries, on_root[entries])
+
+
+def derive_shared_state(source: gym.Env, target: gym.Env) -> DerivedSharedState:
+    """The observation entries two robots share: those that read the same of the same root (the module's docstring).
+
+    Raises ``ValueError`` where an env cannot be probed or the two roots differ.
+    """
+    mine, theirs = root_reads(source), root_reads(target)
+    kinds = lambda reads: [j.split(" ", 1)[1] for j in reads.joints]  # noqa: E731
+    if kinds(mine) != kinds(theirs):
+        raise ValueError(f"the robots' roots differ (source {mine.joints}, target {theirs.joints}): no entries read alike")
+    pairs, free = [], list(range(len(theirs.entries)))
+    for i, signature in enumerate(mine.signatures):
+        match = next((j for j in free if np.abs(theirs.signatures[j] - signature).max() < SIGNATURE_TOLERANCE), None)
+        if match is not None:
+            free.remove(match)
+            pairs.append((mine.entries[i], theirs.entries[match], signature))
+    lines = [f"  {s} <- {t} ({' + '.join(_term(w, mine.state[k]) for k, w in enumerate(sig) if abs(w) > READ_TOLERANCE)})"
+             for s, t, sig in pairs]
+    prior = SharedStateConfig(source=[s for s, _, _ in pairs], target=[t for _, t, _ in pairs])
+    return DerivedSharedState(prior, [f"  root joints: {', '.join(mine.joints)}", *lines])
+
+
+def _term(weight: float, name: str) -> str:
+    return name if abs(weight - 1.0) < SIGNATURE_TOLERANCE else f"{weight:.3g} {name}"
+
+
+__all__ = ["DerivedSharedState", "RootReads", "derive_shared_state", "root_reads"]
