@@ -11,3 +11,6 @@ seeds: 0-4
 criteria: [unpaired]
 method_set:
   ecc-prior: [train.effect_loss=l1]
+# The cheetah's runs keep the settings they were made with: every state entry learned (its config
+# now shares the torso, shared_state.derive: root).
+pair_set: {halfcheetah-3leg: [shared_state.derive=none]}

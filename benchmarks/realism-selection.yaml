@@ -12,3 +12,6 @@ pairs: [halfcheetah-3leg]
 methods: [dcc-table]
 seeds: 0-14
 criteria: [realism, unpaired, target-return]
+# The cheetah's runs keep the settings they were made with: every state entry learned (its config
+# now shares the torso, shared_state.derive: root).
+pair_set: {halfcheetah-3leg: [shared_state.derive=none]}

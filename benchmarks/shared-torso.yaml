@@ -10,4 +10,4 @@ methods: [dcc-table]
 seeds: 0-4
 criteria: [realism, unpaired, target-return]
 method_set:
-  dcc-table: ["shared_state.source=[0,1,2,3,10,11,12]", "shared_state.target=[0,1,2,3,13,14,15]"]
+  dcc-table: ["shared_state.derive=none", "shared_state.source=[0,1,2,3,10,11,12]", "shared_state.target=[0,1,2,3,13,14,15]"]

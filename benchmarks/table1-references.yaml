@@ -7,3 +7,6 @@ pairs: [halfcheetah-3leg, ant-5leg]
 methods: [random, handmade]
 seeds: 0-4
 criteria: [unpaired]
+# The cheetah's runs keep the settings they were made with: every state entry learned (its config
+# now shares the torso, shared_state.derive: root).
+pair_set: {halfcheetah-3leg: [shared_state.derive=none]}

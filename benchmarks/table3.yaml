@@ -10,3 +10,6 @@ criteria: [unpaired, target-return]
 set: [train.effect_loss=l1]
 sweep:
   data.episodes: [1000, 2000, 5000, 10000, 20000]
+# The cheetah's runs keep the settings they were made with: every state entry learned (its config
+# now shares the torso, shared_state.derive: root).
+pair_set: {halfcheetah-3leg: [shared_state.derive=none]}
