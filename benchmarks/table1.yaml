@@ -13,5 +13,5 @@ criteria: [unpaired, target-return]
 method_set:
   ecc-prior: [train.effect_loss=l1]   # the public code's recipe (--preset public-code)
 # The cheetah's runs keep the settings they were made with: every state entry learned (its config
-# now shares the torso, shared_state.derive: root).
-pair_set: {halfcheetah-3leg: [shared_state.derive=none]}
+# now shares the torso's).
+pair_set: {halfcheetah-3leg: ["shared_state.source=[]", "shared_state.target=[]"]}

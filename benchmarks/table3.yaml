@@ -11,5 +11,5 @@ set: [train.effect_loss=l1]
 sweep:
   data.episodes: [1000, 2000, 5000, 10000, 20000]
 # The cheetah's runs keep the settings they were made with: every state entry learned (its config
-# now shares the torso, shared_state.derive: root).
-pair_set: {halfcheetah-3leg: [shared_state.derive=none]}
+# now shares the torso's).
+pair_set: {halfcheetah-3leg: ["shared_state.source=[]", "shared_state.target=[]"]}

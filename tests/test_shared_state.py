@@ -100,6 +100,7 @@ def test_the_root_entries_of_the_locomotion_pairs_are_their_torsos():
     cheetah = derive_shared_state(*_pair_envs("halfcheetah-3leg"))
     # the coordinates x, z; rootz, rooty; their velocities (the second back leg's entries sit before the target's)
     assert cheetah.prior == SharedStateConfig([0, 1, 2, 3, 10, 11, 12], [0, 1, 2, 3, 13, 14, 15])
+    assert load_transfer_config("halfcheetah-3leg").shared_state == cheetah.prior  # the pair config's copy of them
     assert "1 <- 1 (qpos[1] (rootz))" in cheetah.report() and "root joints: rootx (slide), rootz (slide), rooty (hinge)" in cheetah.report()
     ant = derive_shared_state(*_pair_envs("ant-5leg"))
     # x, y, z, the quaternion, the six velocities; no contact force (each moves with the legs too)
@@ -124,7 +125,8 @@ def test_robots_whose_roots_differ_or_that_are_not_mujoco_envs_share_nothing_by_
 def test_a_fit_reads_the_root_entries_off_the_envs_and_saves_them_as_the_lists_it_used():
     torch.set_num_threads(1)
     pair = morphtransfer_envs.get_pair("halfcheetah-3leg")
-    config = load_transfer_config("halfcheetah-3leg", overrides=[*SMALL_FIT, "shared_state.derive=root"])
+    config = load_transfer_config("halfcheetah-3leg", overrides=[*SMALL_FIT, "shared_state.source=[]", "shared_state.target=[]",
+                                                                 "shared_state.derive=root"])
     maps, report = fit(pair.source_id, pair.target_id, config=config, progress=False)
     assert maps.config.shared_state == SharedStateConfig([0, 1, 2, 3, 10, 11, 12], [0, 1, 2, 3, 13, 14, 15])
     assert report.shared_state["found_by"].startswith("derived from the MuJoCo envs")

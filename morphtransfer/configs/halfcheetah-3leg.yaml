@@ -28,3 +28,13 @@ action_prior:
 selection:
   criterion: realism
   realism_drop: [0, 1]
+# The torso's entries (its coordinates, rootz, rooty and their velocities) read the same in
+# both robots, so G and F copy them and learn only the legs. These are the entries that move
+# with the root joints alone, as shared_state.derive: root reads them off the two envs and
+# `morphtransfer pairing halfcheetah-3leg` prints them (a test keeps the two the same);
+# given here, a fit on datasets alone takes them too. dcc-table-minutes, seeds 0-4:
+# 3859.1 +- 670.9 with them shared, against 1746.4 +- 606.0 learning every entry
+# (results/pairing/); full scale, seed 0: 6097.8 against 1238.5 (results/bench/shared-torso/).
+shared_state:
+  source: [0, 1, 2, 3, 10, 11, 12]
+  target: [0, 1, 2, 3, 13, 14, 15]

@@ -20,3 +20,6 @@ selection:
   criterion: unpaired   # DCC's own held-out cycle terms choose the checkpoint
 eval:
   episodes: 5
+shared_state:   # every state entry learned, as the runs that made this preset (the cheetah's config shares its torso)
+  source: []
+  target: []
