@@ -50,6 +50,7 @@ class RootReads:
     """The observation entries of one env that read only its root's state."""
 
     joints: list[str]  #: the root's joints, ``name (type)``, in model order
+    joint_types: list[str]  #: their types (``free``, ``ball``, ``slide``, ``hinge``)
     state: list[str]  #: the root state entries, its ``qpos`` then its ``qvel``, e.g. ``qpos[1] (rootz)``
     entries: list[int]  #: observation entries that read the root alone
     signatures: np.ndarray  #: ``[len(entries), len(state)]``: how much each moves per unit of each root state entry
@@ -101,8 +102,12 @@ def root_reads(env: gym.Env, seed: int = 0) -> RootReads:
     root = [j for j in range(model.njnt) if model.body_parentid[model.jnt_bodyid[j]] == 0]
     if not root:
         raise ValueError(f"{type(base).__name__}'s model has no joint on a body attached to the world: no root state to share")
-    qpos_root = [a for j in root for a in range(model.jnt_qposadr[j], model.jnt_qposadr[j] + _QPOS_SIZE[model.jnt_type[j]])]
-    qvel_root = [a for j in root for a in range(model.jnt_dofadr[j], model.jnt_dofadr[j] + _QVEL_SIZE[model.jnt_type[j]])]
+    name = lambda j: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or str(j)  # noqa: E731
+    types = [mujoco.mjtJoint(model.jnt_type[j]).name.removeprefix("mjJNT_").lower() for j in root]
+    qpos_of = {j: range(model.jnt_qposadr[j], model.jnt_qposadr[j] + _QPOS_SIZE[model.jnt_type[j]]) for j in root}
+    qvel_of = {j: range(model.jnt_dofadr[j], model.jnt_dofadr[j] + _QVEL_SIZE[model.jnt_type[j]]) for j in root}
+    qpos_root = [a for j in root for a in qpos_of[j]]
+    qvel_root = [a for j in root for a in qvel_of[j]]
     env.reset(seed=seed)
     qpos0, qvel0 = data.qpos.copy(), data.qvel.copy()
     obs0 = _observe(env)
@@ -124,11 +129,8 @@ def root_reads(env: gym.Env, seed: int = 0) -> RootReads:
     reads_root = np.abs(on_root).max(axis=1) > READ_TOLERANCE
     reads_limbs = np.abs(limbs).max(axis=1, initial=0.0) > READ_TOLERANCE
     entries = [int(k) for k in np.flatnonzero(reads_root & ~reads_limbs)]
-    name = lambda j: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or str(j)  # noqa: E731
-    joints = [f"{name(j)} ({mujoco.mjtJoint(model.jnt_type[j]).name[6:].lower()})" for j in root]
-    state = [f"qpos[{a}] ({name(j)})" for j in root for a in range(model.jnt_qposadr[j], model.jnt_qposadr[j] + _QPOS_SIZE[model.jnt_type[j]])]
-    state += [f"qvel[{a}] ({name(j)})" for j in root for a in range(model.jnt_dofadr[j], model.jnt_dofadr[j] + _QVEL_SIZE[model.jnt_type[j]])]
-    return RootReads(joints, state, entries, on_root[entries])
+    state = [f"qpos[{a}] ({name(j)})" for j in root for a in qpos_of[j]] + [f"qvel[{a}] ({name(j)})" for j in root for a in qvel_of[j]]
+    return RootReads([f"{name(j)} ({t})" for j, t in zip(root, types)], types, state, entries, on_root[entries])
 
 
 def derive_shared_state(source: gym.Env, target: gym.Env) -> DerivedSharedState:
@@ -137,8 +139,7 @@ def derive_shared_state(source: gym.Env, target: gym.Env) -> DerivedSharedState:
     Raises ``ValueError`` where an env cannot be probed or the two roots differ.
     """
     mine, theirs = root_reads(source), root_reads(target)
-    kinds = lambda reads: [j.split(" ", 1)[1] for j in reads.joints]  # noqa: E731
-    if kinds(mine) != kinds(theirs):
+    if mine.joint_types != theirs.joint_types:
         raise ValueError(f"the robots' roots differ (source {mine.joints}, target {theirs.joints}): no entries read alike")
     pairs, free = [], list(range(len(theirs.entries)))
     for i, signature in enumerate(mine.signatures):
