@@ -4,9 +4,11 @@
 # initialisation and sampling; then the source policy is run through each member in the
 # target (2 episodes, no reward read) and the member whose translated states look most like
 # the source policy's own (state realism) acts alone. Run seed S has the members of seeds
-# 3S, 3S+1, 3S+2. On halfcheetah-3leg, seeds 0-9: 1494.9 +- 574.4 (11-38% of the oracle a
-# seed; seed 0 2212.4), where the median of the three gives 1264.5 and the 30 members alone
-# average 1109.0 (results/dcc-minutes/, results/ensembles/).
+# 3S, 3S+1, 3S+2. On halfcheetah-3leg, with its config's torso entries shared, seeds 0-4:
+# 4498.1 / 4768.7 / 4831.2 / 4767.8 / 3820.3, 4537.2 +- 376.5 (55-70% of the oracle a seed;
+# results/pairing/). Learning every entry (the runs before 2026-12-22), seeds 0-9:
+# 1494.9 +- 574.4 (11-38% a seed), where the median of the three gives 1264.5 and the 30
+# members alone average 1109.0 (results/dcc-minutes/, results/ensembles/).
 method: dcc-table
 data:
   episodes: 100
