@@ -16,9 +16,10 @@ returns where ``config.ensemble.members > 1`` (:func:`load_maps` reads either ki
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
@@ -753,18 +754,12 @@ def _with_shared_state(configs: list[TransferConfig], source: Domain, target: Do
                          if shared.source else {})
     from morphtransfer.shared_state import derive_shared_state
 
-    robots = []
-    for role, domain in (("source", source), ("target", target)):
-        if domain.env is None:
-            raise ValueError(f"shared_state.derive: {shared.derive!r} reads the shared entries off the robots' envs, and the "
-                             f"{role} domain is data alone ({domain.name}): give shared_state.source and shared_state.target")
-        robots.append(domain.make_env(role))
-    try:
+    def data_alone(role: str, domain: Domain) -> str:
+        return (f"shared_state.derive: {shared.derive!r} reads the shared entries off the robots' envs, and the {role} domain "
+                f"is data alone ({domain.name}): give shared_state.source and shared_state.target")
+
+    with _robot_envs(source, target, data_alone) as robots:
         derived = derive_shared_state(*robots)
-    finally:
-        for robot, domain in zip(robots, (source, target)):
-            if robot is not domain.env:  # made here, not the caller's instance
-                robot.close()
     return [dataclasses.replace(c, shared_state=derived.prior) for c in configs], derived.as_dict()
 
 
@@ -834,20 +829,30 @@ def _model_pairing(config: TransferConfig, source: Domain, target: Domain, polic
     """The pairing derived from the robots' MuJoCo models; ``None`` where they have none and a ``policy`` can discover it."""
     from morphtransfer.pairing import derive_action_prior, mujoco_model
 
-    robots = []
+    def data_alone(role: str, domain: Domain) -> str:
+        return (f"method {config.method!r} needs an action prior: none is given, and the {role} domain is data alone "
+                f"({domain.name}), so it cannot be derived from the robot's model; give action_prior in the config or the {role} env")
+
+    with _robot_envs(source, target, data_alone) as robots:
+        try:
+            if policy is not None and not all(mujoco_model(r) is not None for r in robots):
+                return None
+            return derive_action_prior(*robots)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"method {config.method!r} needs an action prior: none is given, and it cannot be derived ({exc}); "
+                             "give action_prior in the config, or a source policy (fit(policy=...)) to discover it") from exc
+
+
+@contextlib.contextmanager
+def _robot_envs(source: Domain, target: Domain, data_alone: Callable[[str, Domain], str]) -> Iterator[list[gym.Env]]:
+    """Both domains' envs, to read the robots off; those made here are closed after. A data-only domain raises
+    ``ValueError(data_alone(role, domain))`` before any env is made."""
     for role, domain in (("source", source), ("target", target)):
         if domain.env is None:
-            raise ValueError(f"method {config.method!r} needs an action prior: none is given, and the {role} domain is data "
-                             f"alone ({domain.name}), so it cannot be derived from the robot's model; give action_prior in "
-                             f"the config or the {role} env")
-        robots.append(domain.make_env(role))
+            raise ValueError(data_alone(role, domain))
+    robots = [source.make_env("source"), target.make_env("target")]
     try:
-        if policy is not None and not all(mujoco_model(r) is not None for r in robots):
-            return None
-        return derive_action_prior(*robots)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"method {config.method!r} needs an action prior: none is given, and it cannot be derived ({exc}); "
-                         "give action_prior in the config, or a source policy (fit(policy=...)) to discover it") from exc
+        yield robots
     finally:
         for robot, domain in zip(robots, (source, target)):
             if robot is not domain.env:  # made here, not the caller's instance
