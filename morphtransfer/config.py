@@ -507,8 +507,8 @@ class ActionPriorConfig:
         return bool(self.source_to_target or self.target_to_source)
 
 
-#: how :class:`SharedStateConfig` finds its entries: as given, or read off the envs' root state
-SHARED_STATE_DERIVE = ("none", "root")
+#: how :class:`SharedStateConfig` finds its entries: as given, read off the envs' root state, or that and their bodies' rows
+SHARED_STATE_DERIVE = ("none", "root", "root+bodies")
 
 
 @dataclass
@@ -525,8 +525,10 @@ class SharedStateConfig:
 
     ``derive: root`` reads the lists off the two MuJoCo envs instead, before any data
     is collected: the entries that read the root body's state alone
-    (:func:`morphtransfer.shared_state.derive_shared_state`); the fit saves them as the
-    lists it used. ``derive: none`` (the default) takes the lists as given.
+    (:func:`morphtransfer.shared_state.derive_shared_state`); ``derive: root+bodies``
+    adds the entries that read one body's row of an ``MjData`` body array, paired by body
+    (the ant's contact forces). The fit saves them as the lists it used. ``derive: none``
+    (the default) takes the lists as given.
     """
 
     source: list[int] = field(default_factory=list)

@@ -759,7 +759,7 @@ def _with_shared_state(configs: list[TransferConfig], source: Domain, target: Do
                 f"is data alone ({domain.name}): give shared_state.source and shared_state.target")
 
     with _robot_envs(source, target, data_alone) as robots:
-        derived = derive_shared_state(*robots)
+        derived = derive_shared_state(*robots, bodies=shared.derive == "root+bodies")
     return [dataclasses.replace(c, shared_state=derived.prior) for c in configs], derived.as_dict()
 
 

@@ -1,4 +1,4 @@
-"""Observation entries two robots share, read off their MuJoCo envs (``shared_state.derive: root``).
+"""Observation entries two robots share, read off their MuJoCo envs (``shared_state.derive``).
 
 A robot made from another by editing its model keeps the body the others hang from: the
 cheetah's and the ant's torso, the swimmer's head. The observation entries that read
@@ -21,7 +21,15 @@ They are found by probing each env's observation function, as a finite differenc
    root entry copies the target root entry of the same signature (the first unpaired
    one, in order). Entries of a signature only one robot has stay learned.
 
-Contact forces move with the limbs as well and are not root entries: they are learned.
+Contact forces move with the limbs as well and are not root entries: ``derive: root``
+learns them. ``derive: root+bodies`` adds the entries that read one body's row of an
+``MjData`` body array (:data:`BODY_ARRAYS`: the ant's contact forces ``cfrc_ext``) and
+nothing else, found the same way (the array's entry moved, the observation read again
+without a forward pass, which would recompute it), and pairs each with the other robot's
+entry that reads the same component of the same body. A body is known by its name, or an
+unnamed one by its parent's and its place among the parent's children (the ant's feet),
+so an edit that keeps the stock bodies' names keeps them paired; the bodies an edit adds
+(the ant's fifth leg) have no counterpart and stay learned.
 """
 
 from __future__ import annotations
@@ -38,6 +46,10 @@ from morphtransfer.config import SharedStateConfig
 PROBE_STEP = 1e-4  #: the step each state entry is moved by
 READ_TOLERANCE = 1e-7  #: an observation entry moving less than this (per unit of the step) does not read the entry
 SIGNATURE_TOLERANCE = 1e-3  #: two root entries read the root alike when their signatures differ by less than this
+
+#: the ``MjData`` arrays with a row per body that observations read (Gymnasium's Ant reads
+#: ``cfrc_ext``, its Humanoid all four)
+BODY_ARRAYS = ("cfrc_ext", "cfrc_int", "cvel", "cinert")
 
 _QPOS_SIZE = {mujoco.mjtJoint.mjJNT_FREE: 7, mujoco.mjtJoint.mjJNT_BALL: 4,
               mujoco.mjtJoint.mjJNT_SLIDE: 1, mujoco.mjtJoint.mjJNT_HINGE: 1}
@@ -57,26 +69,42 @@ class RootReads:
 
 
 @dataclass
+class BodyReads:
+    """The observation entries of one env that read one component of one body's row of a body array."""
+
+    entries: list[int]  #: observation entries, in order
+    reads: list[tuple[str, str, int]]  #: what each reads: ``(array, body, component)``, e.g. ``("cfrc_ext", "torso", 0)``
+
+
+@dataclass
 class DerivedSharedState:
     """The shared entries read off two envs, and what each reads."""
 
     prior: SharedStateConfig
     lines: list[str] = field(default_factory=list)
 
+    bodies: bool = False  #: whether the body arrays' entries were paired too (``derive: root+bodies``)
+
     def report(self) -> str:
-        return "\n".join(["source entry <- target entry (what it reads of the root state):", *self.lines])
+        what = "the root state, or a body's row of a body array" if self.bodies else "the root state"
+        return "\n".join([f"source entry <- target entry (what it reads of {what}):", *self.lines])
 
     def as_dict(self) -> dict[str, Any]:
         """The entries and the reasons, for results files."""
-        return {"found_by": "derived from the MuJoCo envs: the entries that read the root alone (morphtransfer.shared_state)",
+        what = "the entries that read the root alone" + (" or one body's row of a body array" if self.bodies else "")
+        return {"found_by": f"derived from the MuJoCo envs: {what} (morphtransfer.shared_state)",
                 "source": self.prior.source, "target": self.prior.target, "report": self.report().splitlines()}
 
 
-def _observe(env: gym.Env) -> np.ndarray:
-    """The env's observation of its simulator's current state, through its observation wrappers."""
+def _observe(env: gym.Env, forward: bool = True) -> np.ndarray:
+    """The env's observation of its simulator's current state, through its observation wrappers.
+
+    ``forward=False`` reads ``MjData`` as it is, without recomputing what ``mj_forward`` derives.
+    """
     base = env.unwrapped
-    mujoco.mj_forward(base.model, base.data)
-    mujoco.mj_rnePostConstraint(base.model, base.data)  # contact forces, which some observations read
+    if forward:
+        mujoco.mj_forward(base.model, base.data)
+        mujoco.mj_rnePostConstraint(base.model, base.data)  # contact forces, which some observations read
     obs = np.asarray(base._get_obs(), dtype=np.float64)
     wrappers = []
     while isinstance(env, gym.Wrapper):
@@ -88,17 +116,22 @@ def _observe(env: gym.Env) -> np.ndarray:
     return obs
 
 
+def _mujoco(env: gym.Env) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    base = env.unwrapped
+    model, data = getattr(base, "model", None), getattr(base, "data", None)
+    if not isinstance(model, mujoco.MjModel) or not callable(getattr(base, "_get_obs", None)):
+        raise ValueError(f"{type(base).__name__} is not a MuJoCo env with an observation function of its state (_get_obs): "
+                         "its shared entries cannot be read off it; give shared_state.source and shared_state.target")
+    return model, data
+
+
 def root_reads(env: gym.Env, seed: int = 0) -> RootReads:
     """Which of ``env``'s observation entries read its root's state alone (steps 1 and 2 of the module's docstring).
 
     Raises ``ValueError`` for an env that is not a MuJoCo env with ``_get_obs`` (a
     Gymnasium MuJoCo env), or whose model has no root joint.
     """
-    base = env.unwrapped
-    model, data = getattr(base, "model", None), getattr(base, "data", None)
-    if not isinstance(model, mujoco.MjModel) or not callable(getattr(base, "_get_obs", None)):
-        raise ValueError(f"{type(base).__name__} is not a MuJoCo env with an observation function of its state (_get_obs): "
-                         "its shared entries cannot be read off it; give shared_state.source and shared_state.target")
+    model, data = _mujoco(env)
     root = [j for j in range(model.njnt) if model.body_parentid[model.jnt_bodyid[j]] == 0]
     if not root:
         raise ValueError(f"{type(base).__name__}'s model has no joint on a body attached to the world: no root state to share")
@@ -133,10 +166,46 @@ def root_reads(env: gym.Env, seed: int = 0) -> RootReads:
     return RootReads([f"{name(j)} ({t})" for j, t in zip(root, types)], types, state, entries, on_root[entries])
 
 
-def derive_shared_state(source: gym.Env, target: gym.Env) -> DerivedSharedState:
+def body_label(model: mujoco.MjModel, body: int) -> str:
+    """A body's name; for an unnamed body, its parent's label and its place among the parent's children (``aux_1/0``)."""
+    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)
+    if name:
+        return name
+    parent = int(model.body_parentid[body])
+    siblings = [b for b in range(1, model.nbody) if model.body_parentid[b] == parent]
+    return f"{body_label(model, parent)}/{siblings.index(body)}"
+
+
+def body_reads(env: gym.Env, seed: int = 0) -> BodyReads:
+    """Which of ``env``'s observation entries read one component of one body's row of a body array alone.
+
+    Each entry of each array of :data:`BODY_ARRAYS` (bodies 1 on; the world's row is never
+    observed) is moved by :data:`PROBE_STEP` at a reset state and the observation read again
+    as the data stands. Raises ``ValueError`` as :func:`root_reads`.
+    """
+    model, data = _mujoco(env)
+    env.reset(seed=seed)
+    obs0 = _observe(env, forward=False)
+    entries: dict[int, list[tuple[str, str, int]]] = {}
+    for array in BODY_ARRAYS:
+        values = getattr(data, array)
+        for body in range(1, model.nbody):
+            for k in range(values.shape[1]):
+                values[body, k] += PROBE_STEP
+                moved = np.abs(_observe(env, forward=False) - obs0) / PROBE_STEP > READ_TOLERANCE
+                values[body, k] -= PROBE_STEP
+                for i in np.flatnonzero(moved):
+                    entries.setdefault(int(i), []).append((array, body_label(model, body), k))
+    alone = sorted(i for i, reads in entries.items() if len(reads) == 1)
+    return BodyReads(alone, [entries[i][0] for i in alone])
+
+
+def derive_shared_state(source: gym.Env, target: gym.Env, bodies: bool = False) -> DerivedSharedState:
     """The observation entries two robots share: those that read the same of the same root (the module's docstring).
 
-    Raises ``ValueError`` where an env cannot be probed or the two roots differ.
+    ``bodies=True`` (``derive: root+bodies``) pairs too the entries that read the same
+    component of the same body's row of a body array. Raises ``ValueError`` where an env
+    cannot be probed or the two roots differ.
     """
     mine, theirs = root_reads(source), root_reads(target)
     if mine.joint_types != theirs.joint_types:
@@ -149,12 +218,22 @@ def derive_shared_state(source: gym.Env, target: gym.Env) -> DerivedSharedState:
             pairs.append((mine.entries[i], theirs.entries[match], signature))
     lines = [f"  {s} <- {t} ({' + '.join(_term(w, mine.state[k]) for k, w in enumerate(sig) if abs(w) > READ_TOLERANCE)})"
              for s, t, sig in pairs]
+    if bodies:
+        mine_b, theirs_b = body_reads(source), body_reads(target)
+        taken = {s for s, _, _ in pairs}, {t for _, t, _ in pairs}
+        of_target = {read: t for t, read in zip(theirs_b.entries, theirs_b.reads) if t not in taken[1]}
+        for s, read in zip(mine_b.entries, mine_b.reads):
+            if s not in taken[0] and read in of_target:
+                pairs.append((s, of_target.pop(read), None))
+                array, body, k = read
+                lines.append(f"  {s} <- {pairs[-1][1]} ({array}[{body}][{k}])")
     prior = SharedStateConfig(source=[s for s, _, _ in pairs], target=[t for _, t, _ in pairs])
-    return DerivedSharedState(prior, [f"  root joints: {', '.join(mine.joints)}", *lines])
+    return DerivedSharedState(prior, [f"  root joints: {', '.join(mine.joints)}", *lines], bodies)
 
 
 def _term(weight: float, name: str) -> str:
     return name if abs(weight - 1.0) < SIGNATURE_TOLERANCE else f"{weight:.3g} {name}"
 
 
-__all__ = ["DerivedSharedState", "RootReads", "derive_shared_state", "root_reads"]
+__all__ = ["BODY_ARRAYS", "BodyReads", "DerivedSharedState", "RootReads", "body_label", "body_reads", "derive_shared_state",
+           "root_reads"]

@@ -89,6 +89,7 @@ def test_presets_load_on_every_pair(pair, preset):
     assert config != base and config.pair == base.pair  # the preset changes something, never the pair
     if preset in ("public-code", "fixed-state-maps", "dcc-minutes"):  # the recipes of committed runs, whatever the pair chooses by
         assert config.selection.criterion == "unpaired" and not config.shared_state.source  # and every state entry learned
+        assert config.shared_state.derive == "none"
     if preset == "public-code":
         assert config.method == "ecc-prior" and config.train.effect_loss == "l1" and config.action_prior.given
     if preset == "dcc-minutes":  # the main job's recipe (results/dcc-minutes/)

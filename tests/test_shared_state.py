@@ -7,11 +7,13 @@ import numpy as np
 import pytest
 import torch
 
+import morphtransfer.domains
 import morphtransfer_envs
 from morphtransfer import CrossDomainTransferWrapper, fit, fit_seeds
 from morphtransfer.bench import _identity
 from morphtransfer.config import SharedStateConfig, load_transfer_config
-from morphtransfer.shared_state import derive_shared_state, root_reads
+from morphtransfer.maps import _with_shared_state
+from morphtransfer.shared_state import body_label, body_reads, derive_shared_state, root_reads
 from morphtransfer_envs.synthetic import find_linear_env
 from tests.helpers import SOURCE_ID, TARGET_ID, tiny_config, untrained_maps
 
@@ -108,6 +110,27 @@ def test_the_root_entries_of_the_locomotion_pairs_are_their_torsos():
     swimmer = derive_shared_state(*_pair_envs("swimmer-4link"))
     assert swimmer.prior == SharedStateConfig([0, 1, 2, 5, 6, 7], [0, 1, 2, 6, 7, 8])
     assert root_reads(gym.make(morphtransfer_envs.get_pair("ant-5leg").target_id)).joints == ["root (free)"]
+
+
+def test_root_and_bodies_adds_the_ants_contact_forces_paired_body_by_body():
+    source, target = _pair_envs("ant-5leg")
+    ant = derive_shared_state(source, target, bodies=True)
+    # the torso's 13 entries, then the contact forces of the torso and legs 1-4 (6 a body); leg 5's 18 stay learned
+    assert ant.prior == SharedStateConfig([*range(7), *range(15, 21), *range(29, 107)], [*range(7), *range(17, 23), *range(33, 111)])
+    assert "29 <- 33 (cfrc_ext[torso][0])" in ant.report() and "106 <- 110 (cfrc_ext[aux_4/0][5])" in ant.report()
+    reads = body_reads(target)
+    assert reads.entries == list(range(33, 129)) and {r[0] for r in reads.reads} == {"cfrc_ext"}
+    assert reads.reads[-1] == ("cfrc_ext", "aux_5/0", 5)  # the added leg's foot: unnamed, known by its place
+    model = target.unwrapped.model
+    assert [body_label(model, b) for b in (1, 4, 14)] == ["torso", "aux_1/0", "right_back_leg_5"]
+    for name in ("halfcheetah-3leg", "swimmer-4link"):  # no observed body array: the root's entries alone
+        assert derive_shared_state(*_pair_envs(name), bodies=True).prior == derive_shared_state(*_pair_envs(name)).prior
+    # the pair config asks for them, and the fit reads them before any data is collected
+    pair, config = morphtransfer_envs.get_pair("ant-5leg"), load_transfer_config("ant-5leg")
+    assert config.shared_state == SharedStateConfig(derive="root+bodies")
+    (derived,), how = _with_shared_state([config], *(morphtransfer.domains.as_domain(i, r) for i, r in
+                                                      ((pair.source_id, "source"), (pair.target_id, "target"))))
+    assert derived.shared_state == ant.prior and "or one body's row of a body array" in how["found_by"]
 
 
 def test_robots_whose_roots_differ_or_that_are_not_mujoco_envs_share_nothing_by_name():

@@ -20,6 +20,7 @@ selection:
   criterion: unpaired   # DCC's own held-out cycle terms choose the checkpoint
 eval:
   episodes: 5
-shared_state:   # every state entry learned, as the runs that made this preset (the cheetah's config shares its torso)
+shared_state:   # every state entry learned, as the runs that made this preset (the cheetah's and the ant's configs share some)
   source: []
   target: []
+  derive: none

@@ -6,6 +6,7 @@ train:
   effect_loss: kl          # the paper's Gaussian KL, as the runs that made this preset
 selection:
   criterion: unpaired     # the held-out cycle + effect terms, as those runs
-shared_state:   # every state entry learned, as the runs that made this preset (the cheetah's config shares its torso)
+shared_state:   # every state entry learned, as the runs that made this preset (the cheetah's and the ant's configs share some)
   source: []
   target: []
+  derive: none

@@ -8,6 +8,7 @@ train:
   effect_loss: l1
 selection:
   criterion: unpaired   # the held-out cycle + effect terms, as the runs that made this preset
-shared_state:   # every state entry learned, as the runs that made this preset (the cheetah's config shares its torso)
+shared_state:   # every state entry learned, as the runs that made this preset (the cheetah's and the ant's configs share some)
   source: []
   target: []
+  derive: none
