@@ -134,7 +134,7 @@ def root_reads(env: gym.Env, seed: int = 0) -> RootReads:
     model, data = _mujoco(env)
     root = [j for j in range(model.njnt) if model.body_parentid[model.jnt_bodyid[j]] == 0]
     if not root:
-        raise ValueError(f"{type(base).__name__}'s model has no joint on a body attached to the world: no root state to share")
+        raise ValueError(f"{type(env.unwrapped).__name__}'s model has no joint on a body attached to the world: no root state to share")
     name = lambda j: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or str(j)  # noqa: E731
     types = [mujoco.mjtJoint(model.jnt_type[j]).name.removeprefix("mjJNT_").lower() for j in root]
     qpos_of = {j: range(model.jnt_qposadr[j], model.jnt_qposadr[j] + _QPOS_SIZE[model.jnt_type[j]]) for j in root}
