@@ -1,8 +1,9 @@
 """Which joint table should the hand-made maps use? Return and state realism of each.
 
     python benchmarks/joint_tables.py [PAIR ...] [--episodes 10] [--seed 1000]
+    python benchmarks/joint_tables.py swimmer-4link --screen --episodes 2
 
-For each pair (default: halfcheetah-3leg and ant-5leg), a few joint tables, each made
+For each pair (default: halfcheetah-3leg, swimmer-4link and ant-5leg), a few joint tables, each made
 into a hand-made map: G0 reads the target observation entries that stand for the
 source's, H0 copies each source motor to its target motors, and a motor with no
 counterpart is held at the centre of its box (sign 0). For each: the return of the
@@ -12,7 +13,8 @@ to report it) and the state realism of its translated states
 read), so that it can be seen whether the reward-free score would have chosen the table.
 Writes ``results/pairing/<pair>-handmade-tables.json``.
 
-On the cheetah G0 is the pair's ``handmade_state_index`` for every table. On the ant,
+On the cheetah and the swimmer G0 is the pair's ``handmade_state_index`` for every table
+(the swimmer's reads target joints 1 and 2 as the source's two joints). On the ant,
 the 5-leg ant's legs sit at 72-degree steps (leg 4 at -45 degrees as in the stock ant,
 legs 1-3 turned by 18, 36 and 54 degrees, leg 5 at -117), so no target leg is where the
 stock ant's leg 3 (-135) is, and the fifth leg has no counterpart: G0 reads the four
@@ -23,6 +25,7 @@ forces; a leg built mirrored has its ankle angle and velocity negated).
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import sys
 from collections.abc import Callable
@@ -50,6 +53,17 @@ CHEETAH_TABLES = {
     "the second back leg copies the back leg (the config's)": ([0, 1, 2, 0, 1, 2, 3, 4, 5], [1] * 9),
     "the second back leg held": ([0, 1, 2, 0, 1, 2, 3, 4, 5], [1, 1, 1, 0, 0, 0, 1, 1, 1]),
     "the second back leg copies the front leg": ([0, 1, 2, 3, 4, 5, 3, 4, 5], [1] * 9),
+}
+
+#: swimmer-4link: name -> (source_to_target, its signs). Target actuators: joints 1-3 from the head; source: joints 1-2.
+#: The last three are the best three of ``--screen`` (every table: each target joint copies either source joint,
+#: either sign, or is held; 125 on the swimmer).
+SWIMMER_TABLES = {
+    "joint 3 copies joint 1 (the config's before 2026-12-22, the public code's)": ([0, 1, 0], [1, 1, 1]),
+    "joint 3 copies joint 2 (the nearest, as derived from the models)": ([0, 1, 1], [1, 1, 1]),
+    "joint 3 held": ([0, 1, 0], [1, 1, 0]),
+    "joint 3 mirrors joint 1": ([0, 1, 0], [1, 1, -1]),
+    "joint 3 mirrors joint 2": ([0, 1, 1], [1, 1, -1]),
 }
 
 #: ant-5leg: name -> (the target leg, 1-5, that stands for the source's leg 3; whether its ankle is mirrored;
@@ -82,10 +96,13 @@ def tables(pair: str) -> dict[str, tuple[Callable, list[int], list[int]]]:
     if pair == "halfcheetah-3leg":
         g0 = index_maps(STATE_INDEX[pair], [])[0]
         return {name: (g0, copies, signs) for name, (copies, signs) in CHEETAH_TABLES.items()}
+    if pair == "swimmer-4link":
+        g0 = index_maps(STATE_INDEX[pair], [])[0]
+        return {name: (g0, copies, signs) for name, (copies, signs) in SWIMMER_TABLES.items()}
     if pair == "ant-5leg":
         return {name: (ant_state_map(leg3_from, mirrored), copies, signs)
                 for name, (leg3_from, mirrored, copies, signs) in ANT_TABLES.items()}
-    raise SystemExit(f"no joint tables for pair {pair!r}: choose from halfcheetah-3leg, ant-5leg")
+    raise SystemExit(f"no joint tables for pair {pair!r}: choose from halfcheetah-3leg, swimmer-4link, ant-5leg")
 
 
 def study(pair_name: str, episodes: int, seed: int) -> dict:
@@ -109,12 +126,44 @@ def study(pair_name: str, episodes: int, seed: int) -> dict:
             "tables": rows, "spearman_realism_return": rho}
 
 
+def screen(pair_name: str, episodes: int, seed: int, limit: int = 1000) -> dict:
+    """The return of every joint table on ``pair_name`` (each target motor copies any source motor, either sign, or is
+    held), G0 the pair's ``handmade_state_index``; best first. Fails if there are more than ``limit`` tables."""
+    pair = morphtransfer_envs.get_pair(pair_name)
+    source, target = gym.make(pair.source_id), gym.make(pair.target_id)
+    n_source, n_target = source.action_space.shape[0], target.action_space.shape[0]
+    options = [(j, s) for j in range(n_source) for s in (1, -1)] + [(0, 0)]
+    if len(options) ** n_target > limit:
+        raise SystemExit(f"{pair_name}: {len(options) ** n_target} joint tables, over the screen's limit of {limit}")
+    if pair.handmade_state_index is None:
+        raise SystemExit(f"{pair_name} has no handmade_state_index for G0")
+    policy = load_policy(pair.source_id)
+    g0 = index_maps(STATE_INDEX[pair_name], [])[0]
+    rows = []
+    for choice in itertools.product(options, repeat=n_target):
+        copies, signs = [j for j, _ in choice], [s for _, s in choice]
+        result = evaluate_in_env(mapped_env(target, source, g0, index_maps([], copies, signs)[1]), policy, episodes, seed)
+        rows.append({"source_to_target": copies, "source_to_target_signs": signs, "return_mean": result["return_mean"]})
+        print(f"{pair_name} {copies} {signs}: {result['return_mean']:.1f}", flush=True)
+    rows.sort(key=lambda r: -r["return_mean"])
+    return {"pair": pair_name, "episodes": episodes, "seeds": [seed, seed + episodes - 1], "versions": library_versions(),
+            "tables": rows}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("pairs", nargs="*", default=["halfcheetah-3leg", "ant-5leg"])
+    parser.add_argument("pairs", nargs="*", default=["halfcheetah-3leg", "swimmer-4link", "ant-5leg"])
     parser.add_argument("--episodes", type=int, default=10)
     parser.add_argument("--seed", type=int, default=1000)
+    parser.add_argument("--screen", action="store_true",
+                        help="instead: the return of every joint table (small action spaces only), to <pair>-table-screen.json")
     args = parser.parse_args()
+    if args.screen:
+        for pair in args.pairs:
+            out = OUT / f"{pair}-table-screen.json"
+            out.write_text(json.dumps(screen(pair, args.episodes, args.seed), indent=2) + "\n")
+            print(f"wrote {out}")
+        return
     for pair in args.pairs:
         tables(pair)  # an unknown pair fails before any episode is run
     for pair in args.pairs:
