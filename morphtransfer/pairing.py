@@ -61,10 +61,10 @@ The two meet where the models leave a copy *open* (:attr:`Match.open_to`): a joi
 the paired joints of its chain, or in a limb with no partner of its own, copies the
 nearest motor by rule, not because the models say it moves alike. With
 ``action_prior.open_motors: discover`` each open motor's copies (every motor of the limb
-it copies from, either sign; :func:`open_candidates`) are discovered, the rest kept as
-derived; the default ``auto`` does so where the source policy is given and there are at
-most :data:`AUTO_DISCOVER_LIMIT` candidates (the swimmer's 4, not the ant's 16 or the
-cheetah's 216). The swimmer's extra tip joint is such a motor: which copy transfers best
+it copies from, either sign, or held still; :func:`open_candidates`) are discovered, the
+rest kept as derived; the default ``auto`` does so where the source policy is given and
+there are at most :data:`AUTO_DISCOVER_LIMIT` candidates (the swimmer's 5, not the ant's 25
+or the cheetah's 343). The swimmer's extra tip joint is such a motor: which copy transfers best
 changes from seed to seed, and over 5 seeds the discovered copy transfers as well as the
 hand-written table and better than the derived one (results/README.md).
 """
@@ -86,8 +86,8 @@ from morphtransfer.config import ActionPriorConfig, RoundsConfig
 DEPTH_WEIGHT = 10.0  #: a hip never pairs with an ankle while any hip is free
 GAP_COST = 0.5  #: leaving a motor out of a chain's alignment: a pair is kept when 1 - |cos(axes)| is below twice this
 POSITION_TIE = 1e-3  #: weight of the anchors' distance (m) in the chain alignment: breaks ties of parallel axes
-OPEN_CANDIDATE_LIMIT = 16  #: most candidate pairings :func:`open_candidates` gives (each a member of one batched fit)
-AUTO_DISCOVER_LIMIT = 4  #: ``action_prior.open_motors: auto`` discovers the open motors up to this many candidates
+OPEN_CANDIDATE_LIMIT = 25  #: most candidate pairings :func:`open_candidates` gives (each a member of one batched fit)
+AUTO_DISCOVER_LIMIT = 5  #: ``action_prior.open_motors: auto`` discovers the open motors up to this many candidates
 _MAX_EXACT = 12  # exact assignment up to this many items (bitmask DP); greedy above
 
 
@@ -521,16 +521,20 @@ def candidate_pairings(source_dim: int, target_dim: int, limit: int = 64) -> lis
 
 
 def open_candidate_count(derived: DerivedPairing) -> int:
-    """How many candidates :func:`open_candidates` gives: 2 x the options of each open motor, multiplied (1: none open)."""
-    return math.prod(2 * len(m.open_to) for m in derived.target_matches if m.open)
+    """How many candidates :func:`open_candidates` gives: 2 x the options + 1 (held) of each open motor, multiplied (1: none open)."""
+    return math.prod(2 * len(m.open_to) + 1 for m in derived.target_matches if m.open)
 
 
 def open_candidates(derived: DerivedPairing, limit: int = OPEN_CANDIDATE_LIMIT) -> list[ActionPriorConfig]:
-    """The derived pairing with each open target motor (:attr:`Match.open_to`) copying each of its options, either sign.
+    """The derived pairing with each open target motor (:attr:`Match.open_to`) copying each of its options, either sign,
+    or held still.
 
-    Every settled entry, and the source-to-target direction, stay as derived. The order:
-    the open motors' options in turn (the first open motor slowest), each option's source
-    motor ascending and then ``+1`` before ``-1``. Empty where no motor is open. Raises
+    Holding a motor (sign 0, the centre of its box) is an option because a joint with no
+    counterpart can transfer better unused than copying one: the swimmer's third joint and
+    the ant's fifth leg do (``benchmarks/joint_tables.py``). Every settled entry, and the
+    source-to-target direction, stay as derived. The order: the open motors' options in
+    turn (the first open motor slowest), each option's source motor ascending and then
+    ``+1`` before ``-1``, holding last. Empty where no motor is open. Raises
     ``ValueError`` if there are more than ``limit`` (each is a member of one batched fit).
     """
     open_matches = [m for m in derived.target_matches if m.open]
@@ -542,7 +546,8 @@ def open_candidates(derived: DerivedPairing, limit: int = OPEN_CANDIDATE_LIMIT) 
                          f"pairings, over the limit of {limit}: give action_prior, or action_prior.open_motors: nearest")
     prior = derived.prior
     out = []
-    for choice in itertools.product(*[[(j, s) for j in m.open_to for s in (1, -1)] for m in open_matches]):
+    held = [(prior.source_to_target[m.motor.index], 0) for m in open_matches]  # the index is a placeholder where held
+    for choice in itertools.product(*[[(j, s) for j in m.open_to for s in (1, -1)] + [h] for m, h in zip(open_matches, held)]):
         copies, signs = list(prior.source_to_target), prior.signs("source_to_target")
         for m, (j, s) in zip(open_matches, choice):
             copies[m.motor.index], signs[m.motor.index] = j, s
@@ -613,8 +618,10 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
     """Choose the action pairing of two robots of any kind: fit every candidate, keep the one that transfers most consistently.
 
     The candidates (default: every signed pairing, :func:`candidate_pairings`) are members
-    of one batched ``ecc-prior`` fit with the same seed (the same data, initialisation and
-    sampling), and each is scored by :func:`closed_loop_effect_error` on ``episodes``
+    of one batched fit with the same seed (the same data, initialisation and sampling), of
+    the config's method where that method uses the table (``ecc-prior``,
+    ``ecc-prior-relabel``, ``dcc``, ``dcc-table``; else ``ecc-prior``, the public code's
+    recipe), and each is scored by :func:`closed_loop_effect_error` on ``episodes``
     rollouts of the source ``policy`` in the target (no target reward is read). Returns
     the choice and every candidate's ``(TransferMaps, FitReport)``: the chosen one's is
     the fit of ``config`` with that pairing (``fit`` returns it rather than fitting again).
@@ -624,9 +631,12 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
 
     from morphtransfer.domains import as_domain
     from morphtransfer.maps import fit_members, resolve_config
+    from morphtransfer.methods import get_method
 
+    base = resolve_config(config, None, seed)
+    method = base.method if get_method(base.method).needs_action_prior else "ecc-prior"
     # the candidates are fitted without policy-data rounds: those follow the choice
-    base = dataclasses.replace(resolve_config(config, "ecc-prior", seed), method="ecc-prior", rounds=RoundsConfig())
+    base = dataclasses.replace(base, method=method, rounds=RoundsConfig())
     src, tgt = as_domain(source, "source"), as_domain(target, "target")
     if candidates is None:
         candidates = candidate_pairings(src.action_space.shape[0], tgt.action_space.shape[0])

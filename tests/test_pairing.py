@@ -35,9 +35,9 @@ def test_the_three_leg_cheetah_gets_the_hand_written_table():
 
 
 def test_the_swimmers_new_last_joint_copies_the_nearest_joint_not_the_first():
-    """Kinematics put motor3 next to motor2; the hand-written table copies motor1 (a choice made from returns)."""
+    """Kinematics put motor3 next to motor2; the hand-written table holds it (a choice made from returns)."""
     d, hand = derived("swimmer-4link"), load_transfer_config("swimmer-4link").action_prior
-    assert d.prior.source_to_target == [0, 1, 1] and hand.source_to_target == [0, 1, 0]
+    assert d.prior.source_to_target == [0, 1, 1] and hand.signs("source_to_target") == [1, 1, 0]
     assert d.prior.target_to_source == hand.target_to_source == [0, 1]
 
 
@@ -60,15 +60,17 @@ def test_the_models_leave_open_a_chains_extra_tip_joint_and_a_limb_with_no_partn
     assert "open: could copy [0, 1]" in swimmer.report()
 
 
-def test_open_candidates_copy_each_open_motor_from_each_option_with_either_sign():
+def test_open_candidates_copy_each_open_motor_from_each_option_with_either_sign_or_hold_it():
     swimmer = derived("swimmer-4link")
-    # the candidates of benchmarks/discover_swimmer_motor3.py (results/pairing/), in its order
-    assert open_candidates(swimmer) == [ActionPriorConfig([0, 1, j], [0, 1], [1, 1, s], [1, 1]) for j in (0, 1) for s in (1, -1)]
+    # the candidates of benchmarks/discover_swimmer_motor3.py (results/pairing/), in its order; holding last
+    assert open_candidates(swimmer) == [*(ActionPriorConfig([0, 1, j], [0, 1], [1, 1, s], [1, 1]) for j in (0, 1) for s in (1, -1)),
+                                        ActionPriorConfig([0, 1, 1], [0, 1], [1, 1, 0], [1, 1])]  # held: the derived index kept
     ant = open_candidates(derived("ant-5leg"))
-    assert len(ant) == 16 and len({(tuple(c.source_to_target), tuple(c.source_to_target_signs)) for c in ant}) == 16
+    assert len(ant) == 25 and len({(tuple(c.source_to_target), tuple(c.source_to_target_signs)) for c in ant}) == 25
     assert all(c.source_to_target[:6] + c.source_to_target[8:] == [0, 1, 2, 3, 4, 5, 6, 7] for c in ant)  # settled ones kept
     assert all(c.target_to_source_signs == [1] * 7 + [-1] for c in ant)
-    with pytest.raises(ValueError, match=r"3 open target motors \(\[3, 4, 5\]\) give 216 candidate pairings, over the limit of 16"):
+    assert ant[-1].source_to_target_signs[6:8] == [0, 0] and sum(0 in c.source_to_target_signs[6:8] for c in ant) == 9
+    with pytest.raises(ValueError, match=r"3 open target motors \(\[3, 4, 5\]\) give 343 candidate pairings, over the limit of 25"):
         open_candidates(derived("halfcheetah-3leg"))
     assert open_candidates(derive_action_prior(*(gym.make(PAIRS["swimmer-4link"][0]),) * 2)) == []  # a robot against itself
 
@@ -176,7 +178,7 @@ def test_by_default_a_fit_given_the_policy_discovers_the_swimmers_open_joint_per
     for maps, report in fitted:
         found = report.action_prior
         assert found["found_by"].startswith("derived from the MuJoCo models, open motors [2] discovered")
-        assert found["candidates"] == 4 and found["scores"][found["chosen"]] == min(found["scores"])
+        assert found["candidates"] == 5 and found["scores"][found["chosen"]] == min(found["scores"])
         chosen = open_candidates(derived("swimmer-4link"))[found["chosen"]]
         assert maps.config.action_prior == chosen  # saved with the maps as the table it is
         assert any("open: could copy [0, 1]" in line for line in found["report"])
@@ -190,7 +192,7 @@ def test_auto_copies_the_nearest_where_discovery_would_need_too_many_members():
     maps, report = fit(*PAIRS["halfcheetah-3leg"], config=load_transfer_config(None, overrides=SMALL_FIT),
                        policy=_ZeroPolicy(6), progress=False)
     assert maps.config.action_prior.source_to_target == load_transfer_config("halfcheetah-3leg").action_prior.source_to_target
-    assert report.action_prior["open_motors"] == ("[3, 4, 5] copy the nearest motor: 216 candidates, over auto's 4 "
+    assert report.action_prior["open_motors"] == ("[3, 4, 5] copy the nearest motor: 343 candidates, over auto's 5 "
                                                   "(action_prior.open_motors: discover fits them)")
 
 
@@ -301,3 +303,20 @@ def test_discovery_finds_the_synthetic_pairs_permutation_and_reversed_motor():
                                      candidates=candidates, progress=False)
     assert found.prior == truth, found.scores
     assert sorted(found.scores)[1] > 2 * found.scores[2]  # by a clear margin
+
+
+@pytest.mark.parametrize(("method", "fitted_as"), [("dcc-table", "dcc-table"), ("ecc", "ecc-prior")])
+def test_discovery_fits_the_candidates_with_the_configs_method_where_it_uses_a_table(method, fitted_as):
+    """A dcc-table config's candidates are dcc-table fits (its chosen one is then the run's own fit); a method without a
+    table has its candidates fitted as ecc-prior, the public code's recipe."""
+    from morphtransfer.pairing import discover_action_prior
+    from morphtransfer_envs.synthetic import PointMassController
+
+    candidates = [ActionPriorConfig([1, 0], [1, 0]), ActionPriorConfig([0, 1], [0, 1], [1, 0], [1, 1])]
+    config = load_transfer_config("pointmass-linear", overrides=[f"method={method}", "data.episodes=2", "train.iterations=1",
+                                                                 "train.phase1_steps=10", "train.phase2_steps=10",
+                                                                 "inverse_dynamics.steps=10", "train.select_every=10"])
+    found, members = discover_action_prior(SOURCE_ID, TARGET_ID, PointMassController(), config=config, seed=0,
+                                           candidates=candidates, episodes=1, progress=False)
+    assert [maps.config.method for maps, _ in members] == [fitted_as] * 2
+    assert [maps.config.action_prior for maps, _ in members] == candidates and found.prior in candidates
