@@ -7,8 +7,8 @@ Motors 1 and 2 copy their own (every table agrees); the new motor 3, which the m
 open, copies source motor 1 or 2, with either sign, or is held still: 5 candidates
 (``morphtransfer.pairing.open_candidates``, the candidates of ``action_prior.open_motors:
 discover``; the runs before 2026-12-22 had the first 4, holding was not one), fitted side
-by side with the preset (default public-code) and one seed, scored by the closed-loop
-effect error (``morphtransfer.pairing``). Each
+by side with the preset's method (default public-code: ecc-prior) and one seed, scored by
+the closed-loop effect error (``morphtransfer.pairing``). Each
 candidate's held-out selection score, its state-realism score (3 episodes of each policy,
 seeds 30000-30002, the coordinates left out, as ``benchmarks/selection_study.py``; no
 reward read) and, as an oracle read only here, its target return (10 episodes) are
@@ -48,7 +48,7 @@ def main() -> None:
     policy = load_policy(SOURCE_ID)
     start = time.time()
     found, members = discover_action_prior(SOURCE_ID, TARGET_ID, policy, config=config, seed=args.seed, candidates=candidates,
-                                           progress=False)
+                                           progress=False, method=config.method)
     seconds = time.time() - start
     source_states = visited_states(gym.make(SOURCE_ID), policy, episodes=3, seed=30000)
     realism = [state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=3, seed=30000),

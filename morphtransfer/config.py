@@ -468,8 +468,7 @@ class ActionPriorConfig:
     leave open (a chain's extra tip joint, a limb with no partner of its own:
     :attr:`morphtransfer.pairing.Match.open_to`): ``"nearest"`` copies the nearest motor;
     ``"discover"`` fits every copy of them, either sign, and holding them still, as members
-    of one batched fit per seed (of the config's method where it uses the table, else
-    ``ecc-prior``) and keeps the one the closed-loop effect error picks
+    of one batched ``ecc-prior`` fit per seed and keeps the one the closed-loop effect error picks
     (:func:`morphtransfer.pairing.open_candidates`; needs the source policy, and at most
     ``OPEN_CANDIDATE_LIMIT`` candidates); ``"auto"`` discovers where a source policy is
     given and the candidates are at most ``AUTO_DISCOVER_LIMIT`` (a batched fit of 5

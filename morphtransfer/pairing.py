@@ -614,17 +614,21 @@ def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: 
 
 def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = None, seed: int | None = None,
                           candidates: Sequence[ActionPriorConfig] | None = None, episodes: int = 5,
-                          progress: bool = True, device: str = "cpu") -> tuple[DiscoveredPairing, list[Any]]:
+                          progress: bool = True, device: str = "cpu", method: str = "ecc-prior") -> tuple[DiscoveredPairing, list[Any]]:
     """Choose the action pairing of two robots of any kind: fit every candidate, keep the one that transfers most consistently.
 
     The candidates (default: every signed pairing, :func:`candidate_pairings`) are members
-    of one batched fit with the same seed (the same data, initialisation and sampling), of
-    the config's method where that method uses the table (``ecc-prior``,
-    ``ecc-prior-relabel``, ``dcc``, ``dcc-table``; else ``ecc-prior``, the public code's
-    recipe), and each is scored by :func:`closed_loop_effect_error` on ``episodes``
+    of one batched fit of ``method`` (one that uses the table: ``ecc-prior``, the default,
+    ``ecc-prior-relabel``, ``dcc`` or ``dcc-table``) with the same seed (the same data,
+    initialisation and sampling), and each is scored by :func:`closed_loop_effect_error` on ``episodes``
     rollouts of the source ``policy`` in the target (no target reward is read). Returns
     the choice and every candidate's ``(TransferMaps, FitReport)``: the chosen one's is
     the fit of ``config`` with that pairing (``fit`` returns it rather than fitting again).
+
+    The score is measured for ``ecc-prior`` members (the swimmer's open joint,
+    results/README.md). For ``dcc-table`` members it ranks the swimmer's candidates
+    backwards: the copy that transfers worst reads as the most consistent
+    (``benchmarks/discover_swimmer_motor3.py --preset dcc-table-minutes``).
     """
     import dataclasses
     import time
@@ -633,10 +637,10 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
     from morphtransfer.maps import fit_members, resolve_config
     from morphtransfer.methods import get_method
 
-    base = resolve_config(config, None, seed)
-    method = base.method if get_method(base.method).needs_action_prior else "ecc-prior"
+    if not get_method(method).needs_action_prior:
+        raise ValueError(f"discovery fits its candidates with a method that uses the table; {method!r} does not")
     # the candidates are fitted without policy-data rounds: those follow the choice
-    base = dataclasses.replace(base, method=method, rounds=RoundsConfig())
+    base = dataclasses.replace(resolve_config(config, method, seed), rounds=RoundsConfig())
     src, tgt = as_domain(source, "source"), as_domain(target, "target")
     if candidates is None:
         candidates = candidate_pairings(src.action_space.shape[0], tgt.action_space.shape[0])

@@ -305,18 +305,23 @@ def test_discovery_finds_the_synthetic_pairs_permutation_and_reversed_motor():
     assert sorted(found.scores)[1] > 2 * found.scores[2]  # by a clear margin
 
 
-@pytest.mark.parametrize(("method", "fitted_as"), [("dcc-table", "dcc-table"), ("ecc", "ecc-prior")])
-def test_discovery_fits_the_candidates_with_the_configs_method_where_it_uses_a_table(method, fitted_as):
-    """A dcc-table config's candidates are dcc-table fits (its chosen one is then the run's own fit); a method without a
-    table has its candidates fitted as ecc-prior, the public code's recipe."""
+@pytest.mark.parametrize("method", ["ecc-prior", "dcc-table", "ecc"])
+def test_discovery_fits_its_candidates_with_the_method_it_is_given(method):
+    """ecc-prior by default, whatever the config's method (the measured score is for its fits); a method without a table
+    is refused before any data is collected."""
     from morphtransfer.pairing import discover_action_prior
     from morphtransfer_envs.synthetic import PointMassController
 
     candidates = [ActionPriorConfig([1, 0], [1, 0]), ActionPriorConfig([0, 1], [0, 1], [1, 0], [1, 1])]
-    config = load_transfer_config("pointmass-linear", overrides=[f"method={method}", "data.episodes=2", "train.iterations=1",
+    config = load_transfer_config("pointmass-linear", overrides=["method=dcc", "data.episodes=2", "train.iterations=1",
                                                                  "train.phase1_steps=10", "train.phase2_steps=10",
                                                                  "inverse_dynamics.steps=10", "train.select_every=10"])
+    given = {} if method == "ecc-prior" else {"method": method}
+    if method == "ecc":
+        with pytest.raises(ValueError, match="a method that uses the table; 'ecc' does not"):
+            discover_action_prior(SOURCE_ID, TARGET_ID, PointMassController(), config=config, candidates=candidates, **given)
+        return
     found, members = discover_action_prior(SOURCE_ID, TARGET_ID, PointMassController(), config=config, seed=0,
-                                           candidates=candidates, episodes=1, progress=False)
-    assert [maps.config.method for maps, _ in members] == [fitted_as] * 2
+                                           candidates=candidates, episodes=1, progress=False, **given)
+    assert [maps.config.method for maps, _ in members] == [method] * 2
     assert [maps.config.action_prior for maps, _ in members] == candidates and found.prior in candidates
