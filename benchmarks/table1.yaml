@@ -12,9 +12,10 @@ seeds: 0-4
 criteria: [unpaired, target-return]
 method_set:
   ecc-prior: [train.effect_loss=l1]   # the public code's recipe (--preset public-code)
-# The cheetah's and the ant's runs keep the settings they were made with: every state entry
-# learned (their configs now share some), and the ant's leg 5 copying leg 3 (its config now
-# holds it).
+# The runs keep the settings they were made with: every state entry learned (the pairs' configs
+# now share some), the swimmer's joint 3 copying joint 1 and the ant's leg 5 copying leg 3
+# (their configs now hold them).
 pair_set:
   halfcheetah-3leg: ["shared_state.source=[]", "shared_state.target=[]"]
+  swimmer-4link: ["shared_state.derive=none", "action_prior.source_to_target_signs=[]"]
   ant-5leg: ["shared_state.derive=none", "action_prior.source_to_target_signs=[]"]
