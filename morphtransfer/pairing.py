@@ -65,8 +65,9 @@ it copies from, either sign, or held still; :func:`open_candidates`) are discove
 rest kept as derived; the default ``auto`` does so where the source policy is given and
 there are at most :data:`AUTO_DISCOVER_LIMIT` candidates (the swimmer's 5, not the ant's 25
 or the cheetah's 343). The swimmer's extra tip joint is such a motor: which copy transfers best
-changes from seed to seed, and over 5 seeds the discovered copy transfers as well as the
-hand-written table and better than the derived one (results/README.md).
+changes from seed to seed, and over 5 seeds the copy discovered among the four transfers
+as well as the public code's (a copy of joint 1) and better than the derived one; holding
+it still, the fifth candidate, transfers far better than any copy (results/README.md).
 """
 
 from __future__ import annotations
