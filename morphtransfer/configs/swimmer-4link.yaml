@@ -3,8 +3,10 @@
 pair: swimmer-4link
 # dcc-table (DCC's state map, the table below kept as the action maps), with the head's
 # entries shared and the new third joint held, is this pair's best reward-free recipe
-# measured at full scale: seeds 0-4, 237.5 / 237.4 / 224.8 / 193.1 / 192.8, 217.1 +- 20.3
-# (62% of the oracle 350.6; results/README.md, "The swimmer's third joint held"), against
+# measured at full scale, the checkpoint chosen by state realism: seeds 0-4, 239.6 / 253.3 /
+# 221.4 / 250.4 / 214.0, 235.7 +- 15.6 (67% of the oracle 350.6; the held-out cycle terms
+# choose 217.1 +- 20.3 from the same fits; results/README.md, "The swimmer's third joint
+# held"), against
 # 42.7 +- 62.7 for the public code's ECC recipe (results/bench/table1/, which keeps the
 # settings below as they were: every entry learned, joint 3 copying joint 1).
 method: dcc-table
@@ -23,7 +25,8 @@ action_prior:
 # datasets alone needs the lists: `morphtransfer pairing swimmer-4link` prints them.
 shared_state:
   derive: root
-# The realism score leaves out the torso's x and y (observation dims 0, 1), which drift with
-# the distance travelled and which the source policy does not see.
+# State realism chooses the checkpoint; it leaves out the torso's x and y (observation dims
+# 0, 1), which drift with the distance travelled and which the source policy does not see.
 selection:
+  criterion: realism
   realism_drop: [0, 1]
