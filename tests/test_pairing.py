@@ -155,7 +155,7 @@ def test_a_fit_without_a_table_derives_it_and_says_so():
     assert report.action_prior["found_by"].startswith("derived from the MuJoCo models")
     assert report.action_prior["open_motors"] == "[2] copy the nearest motor: no source policy to discover them with"
     assert maps.config.action_prior.source_to_target == [0, 1, 1]  # saved with the maps: the checkpoint says what was used
-    given = load_transfer_config("swimmer-4link", overrides=SMALL_FIT)
+    given = load_transfer_config("swimmer-4link", overrides=[*SMALL_FIT, "selection.criterion=unpaired"])  # realism needs the policy
     maps, report = fit(*PAIRS["swimmer-4link"], config=given, progress=False)
     assert report.action_prior == {"found_by": "given in the config"} and maps.config.action_prior.source_to_target == [0, 1, 0]
 
