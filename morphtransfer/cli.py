@@ -106,12 +106,12 @@ def cmd_pairing(args: argparse.Namespace) -> int:
     prior = dataclasses.asdict(derived.prior)
     yaml_lines = "action_prior:\n" + "".join(f"  {k}: {v}\n" for k, v in prior.items() if v)
     try:
-        root, shared = derive_shared_state(*robots), derive_shared_state(*robots, bodies=True)
+        shared = derive_shared_state(*robots, bodies=True)
     except ValueError as exc:  # robots without a probeable root (robosuite's arms) share no derived entries
         print(f"shared state entries: none derived ({exc})")
     else:
         print(shared.report())
-        derive = "root" if shared.prior == root.prior else f"root+bodies (derive: root gives the first {len(root.prior.source)})"
+        derive = "root" if shared.roots == len(shared.prior.source) else f"root+bodies (derive: root gives the first {shared.roots})"
         yaml_lines += f"shared_state:  # or shared_state.derive: {derive}\n  source: {shared.prior.source}\n  target: {shared.prior.target}\n"
     print("\n# for the pair's config:\n" + yaml_lines, end="")
     return 0

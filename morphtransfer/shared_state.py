@@ -84,6 +84,7 @@ class DerivedSharedState:
     lines: list[str] = field(default_factory=list)
 
     bodies: bool = False  #: whether the body arrays' entries were paired too (``derive: root+bodies``)
+    roots: int = 0  #: how many of the entries, the first ones, read the root (all of them with ``bodies=False``)
 
     def report(self) -> str:
         what = "the root state, or a body's row of a body array" if self.bodies else "the root state"
@@ -218,6 +219,7 @@ def derive_shared_state(source: gym.Env, target: gym.Env, bodies: bool = False) 
             pairs.append((mine.entries[i], theirs.entries[match], signature))
     lines = [f"  {s} <- {t} ({' + '.join(_term(w, mine.state[k]) for k, w in enumerate(sig) if abs(w) > READ_TOLERANCE)})"
              for s, t, sig in pairs]
+    roots = len(pairs)
     if bodies:
         mine_b, theirs_b = body_reads(source), body_reads(target)
         taken = {s for s, _, _ in pairs}, {t for _, t, _ in pairs}
@@ -228,7 +230,7 @@ def derive_shared_state(source: gym.Env, target: gym.Env, bodies: bool = False) 
                 array, body, k = read
                 lines.append(f"  {s} <- {pairs[-1][1]} ({array}[{body}][{k}])")
     prior = SharedStateConfig(source=[s for s, _, _ in pairs], target=[t for _, t, _ in pairs])
-    return DerivedSharedState(prior, [f"  root joints: {', '.join(mine.joints)}", *lines], bodies)
+    return DerivedSharedState(prior, [f"  root joints: {', '.join(mine.joints)}", *lines], bodies, roots)
 
 
 def _term(weight: float, name: str) -> str:

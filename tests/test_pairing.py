@@ -241,6 +241,9 @@ def test_the_pairing_command_prints_a_table_the_config_reads(capsys):
     config = yaml.safe_load(out[out.index("action_prior:"):])
     assert ActionPriorConfig(**config["action_prior"]) == derived("swimmer-4link").prior
     assert SharedStateConfig(**config["shared_state"]) == SharedStateConfig([0, 1, 2, 5, 6, 7], [0, 1, 2, 6, 7, 8])  # the head
+    assert "shared_state:  # or shared_state.derive: root\n" in out  # the head's entries are all the root's
+    assert main(["pairing", "ant-5leg"]) == 0
+    assert "# or shared_state.derive: root+bodies (derive: root gives the first 13)" in capsys.readouterr().out
     assert main(["pairing", "pointmass-linear"]) == 2 and "not a MuJoCo model" in capsys.readouterr().err
 
 

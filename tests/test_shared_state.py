@@ -118,6 +118,8 @@ def test_root_and_bodies_adds_the_ants_contact_forces_paired_body_by_body():
     # the torso's 13 entries, then the contact forces of the torso and legs 1-4 (6 a body); leg 5's 18 stay learned
     assert ant.prior == SharedStateConfig([*range(7), *range(15, 21), *range(29, 107)], [*range(7), *range(17, 23), *range(33, 111)])
     assert "29 <- 33 (cfrc_ext[torso][0])" in ant.report() and "106 <- 110 (cfrc_ext[aux_4/0][5])" in ant.report()
+    root = derive_shared_state(source, target)
+    assert (ant.roots, root.roots) == (13, 13) and ant.prior.source[:ant.roots] == root.prior.source  # the root's entries come first
     reads = body_reads(target)
     assert reads.entries == list(range(33, 129)) and {r[0] for r in reads.reads} == {"cfrc_ext"}
     assert reads.reads[-1] == ("cfrc_ext", "aux_5/0", 5)  # the added leg's foot: unnamed, known by its place
