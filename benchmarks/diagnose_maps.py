@@ -59,6 +59,8 @@ def main() -> None:
     prior = wrapper.maps.config.action_prior  # the model's own table (and signs), which may differ from the pair config's
     if not prior.source_to_target:
         prior = load_transfer_config(args.pair).action_prior
+    if prior.blends:
+        raise SystemExit("diagnose_maps compares a model with a table of copies; this one's action prior is given as weights")
     signs = [int(v) for v in args.signs.split(",")] if args.signs else prior.signs("source_to_target")
     G0, H0 = index_maps(STATE_INDEX[args.pair], prior.source_to_target, signs)
 

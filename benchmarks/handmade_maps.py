@@ -23,6 +23,7 @@ import numpy as np
 
 import morphtransfer_envs
 from morphtransfer import CrossDomainTransferWrapper, FunctionMaps, load_transfer_config
+from morphtransfer.bench import handmade_maps as bench_handmade_maps
 from morphtransfer.data import library_versions
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer.zoo import load_policy
@@ -60,14 +61,14 @@ def main() -> None:
         pair = morphtransfer_envs.get_pair(name)
         policy = load_policy(pair.source_id)
         source, target = gym.make(pair.source_id), gym.make(pair.target_id)
-        prior = load_transfer_config(name).action_prior
-        action_index, signs = prior.source_to_target, prior.signs("source_to_target")
-        handmade = evaluate_in_env(mapped_env(target, source, *index_maps(state_index, action_index, signs)), policy, args.episodes, args.seed)
+        config = load_transfer_config(name)
+        prior = config.action_prior
+        handmade = evaluate_in_env(CrossDomainTransferWrapper(target, bench_handmade_maps(name, config)), policy, args.episodes, args.seed)
         oracle = evaluate_in_env(source, policy, args.episodes, args.seed)
         random = evaluate_in_env(gym.make(pair.target_id), None, args.episodes, args.seed)
         row = {k: {"return_mean": d["return_mean"], "return_std": d["return_std"]}
                for k, d in (("handmade_maps", handmade), ("oracle_in_source", oracle), ("random_policy_in_target", random))}
-        row.update(state_index=state_index, action_index=action_index, action_signs=signs)
+        row.update(state_index=state_index, action_weights=prior.weights("source_to_target", source.action_space.shape[0]))
         results["pairs"][name] = row
         print(f"{name}: hand-made maps {handmade['return_mean']:.1f} +- {handmade['return_std']:.1f}; "
               f"oracle {oracle['return_mean']:.1f}; random {random['return_mean']:.1f}", flush=True)

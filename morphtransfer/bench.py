@@ -161,8 +161,9 @@ def _identity(full: TransferConfig) -> dict[str, Any]:
 def _prior_identity(prior: dict[str, Any]) -> dict[str, Any]:
     """An action prior as it identifies a run: ``open_motors`` left out where it plays no part (a given table) or copies
     the nearest motor (the runs made before it existed)."""
-    given = bool(prior.get("source_to_target") or prior.get("target_to_source"))
-    return {k: v for k, v in prior.items() if not (k == "open_motors" and (given or v == "nearest"))}
+    given = any(prior.get(k) for k in ("source_to_target", "target_to_source", "source_to_target_weights", "target_to_source_weights"))
+    return {k: v for k, v in prior.items() if not (k == "open_motors" and (given or v == "nearest"))
+            and not (k.endswith("_weights") and not v)}  # no weights: the key of runs made before they could be given
 
 
 @dataclass
@@ -299,7 +300,7 @@ def handmade_maps(pair_name: str, config: TransferConfig):
 
     import morphtransfer_envs
     from morphtransfer.maps import FunctionMaps
-    from morphtransfer.methods import copy_actuators
+    from morphtransfer.methods import blend_actuators
 
     pair = morphtransfer_envs.get_pair(pair_name)
     if pair.handmade_state_index is None:
@@ -309,13 +310,12 @@ def handmade_maps(pair_name: str, config: TransferConfig):
         raise ValueError(f"pair {pair.name!r}: the hand-made maps copy motors as action_prior says, and its config has none")
     source, target = gym.make(pair.source_id), gym.make(pair.target_id)
     state = np.asarray(pair.handmade_state_index)
-    motors = torch.as_tensor(prior.source_to_target)[None]
-    signs = torch.as_tensor(prior.signs("source_to_target"), dtype=torch.float32)[None]
+    weights = torch.as_tensor(prior.weights("source_to_target", source.action_space.shape[0]), dtype=torch.float32)[None]
     boxes = [SimpleNamespace(low=torch.as_tensor(env.action_space.low), high=torch.as_tensor(env.action_space.high))
              for env in (source, target)]
 
     def copy_motors(x: np.ndarray, a: np.ndarray) -> np.ndarray:
-        return copy_actuators(torch.as_tensor(a, dtype=torch.float32), motors, signs, *boxes).numpy()
+        return blend_actuators(torch.as_tensor(a, dtype=torch.float32), weights, *boxes).numpy()
 
     return FunctionMaps((source.observation_space, source.action_space), (target.observation_space, target.action_space),
                         lambda y: y[..., state], copy_motors)

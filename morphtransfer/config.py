@@ -7,6 +7,7 @@ default.
 from __future__ import annotations
 
 import dataclasses
+import math
 import types
 import typing
 from dataclasses import dataclass, field
@@ -459,6 +460,13 @@ class ActionPriorConfig:
     box, for a joint that turns the other way (opposite axis, negated range); ``0``
     marks an actuator with no counterpart, held at its box's centre (the index is then
     unused; for velocity control the centre is "stay still").
+    ``*_weights`` is a direction's table as a matrix instead, one row per actuator it
+    drives, one weight per actuator it reads: actuator ``i`` is the blend
+    ``c_i + r_i * clip(sum_k w_ik (a_k - c_k) / r_k, -1, 1)`` of the other side's (``c``
+    a box's centre, ``r`` its half-width). A copy is a row with one ``1`` (``-1``
+    mirrored), a held actuator a row of zeros; a blend drives a joint with no
+    counterpart from several (the swimmer's third joint, results/README.md). Give a
+    direction's weights or its index list, not both.
     Empty lists: no prior; a method that needs one then derives it from the robots'
     MuJoCo models (:mod:`morphtransfer.pairing`). Only methods that say so
     (``ecc-prior``) use it: it is knowledge about the morphologies the paper's method
@@ -480,6 +488,8 @@ class ActionPriorConfig:
     target_to_source: list[int] = field(default_factory=list)
     source_to_target_signs: list[int] = field(default_factory=list)
     target_to_source_signs: list[int] = field(default_factory=list)
+    source_to_target_weights: list[list[float]] = field(default_factory=list)
+    target_to_source_weights: list[list[float]] = field(default_factory=list)
     open_motors: str = "auto"
 
     def __post_init__(self) -> None:
@@ -487,12 +497,18 @@ class ActionPriorConfig:
         for name in ("source_to_target", "target_to_source"):
             for i in getattr(self, name):
                 _check_range(f"action_prior.{name}", i, 0)
-            signs = getattr(self, f"{name}_signs")
+            signs, weights = getattr(self, f"{name}_signs"), getattr(self, f"{name}_weights")
             if signs and len(signs) != len(getattr(self, name)):
                 raise ValueError(f"action_prior.{name}_signs has {len(signs)} entries for {len(getattr(self, name))} in {name}")
             if any(s not in (1, -1, 0) for s in signs):
                 raise ValueError(f"action_prior.{name}_signs: each entry is 1, -1 or 0 (no counterpart), got {signs}")
-        if bool(self.source_to_target) != bool(self.target_to_source):
+            if weights and (getattr(self, name) or signs):
+                raise ValueError(f"action_prior gives {name} both as {name}_weights and as the index list {name}: give one")
+            if weights and (any(not isinstance(row, list) or len(row) != len(weights[0]) or not row for row in weights)
+                            or not all(isinstance(w, (int, float)) and math.isfinite(w) for row in weights for w in row)):
+                raise ValueError(f"action_prior.{name}_weights must be a matrix of finite numbers, one row of equal length per "
+                                 f"actuator, got {weights}")
+        if self.has("source_to_target") != self.has("target_to_source"):
             raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")
         if self.open_motors == "discover" and self.given:
             raise ValueError(f"action_prior.open_motors={self.open_motors!r} applies to a pairing derived from the robots' models; "
@@ -502,9 +518,26 @@ class ActionPriorConfig:
         """The signs of ``name`` (``"source_to_target"`` or ``"target_to_source"``), ``+1`` where none are given."""
         return list(getattr(self, f"{name}_signs")) or [1] * len(getattr(self, name))
 
+    def has(self, name: str) -> bool:
+        """Whether direction ``name`` is given, as an index list or as weights."""
+        return bool(getattr(self, name) or getattr(self, f"{name}_weights"))
+
+    def weights(self, name: str, reads: int) -> list[list[float]]:
+        """Direction ``name`` as its ``*_weights`` matrix (rows: the actuators it drives; ``reads`` columns: those it
+        reads), made from the index list and signs where those give it."""
+        given = getattr(self, f"{name}_weights")
+        if given:
+            return [list(map(float, row)) for row in given]
+        return [[float(sign) if k == index else 0.0 for k in range(reads)] for index, sign in zip(getattr(self, name), self.signs(name))]
+
+    @property
+    def blends(self) -> bool:
+        """Whether either direction is given as weights (a matrix rather than a table of copies)."""
+        return bool(self.source_to_target_weights or self.target_to_source_weights)
+
     @property
     def given(self) -> bool:
-        return bool(self.source_to_target or self.target_to_source)
+        return self.has("source_to_target") or self.has("target_to_source")
 
 
 #: how :class:`SharedStateConfig` finds its entries: as given, read off the envs' root state, or that and their bodies' rows

@@ -47,6 +47,7 @@ class TransferModel(nn.Module):
         self.members = members
         a_dim, u_dim = len(a_low), len(u_low)
         self.has_action_prior = False
+        self.blends = False  #: whether the prior is held as weight matrices (:func:`blend_actuators`) rather than copies
         self._action_dims = (len(a_low), len(u_low))
         self.set_action_prior(action_prior)
         k = members
@@ -75,6 +76,16 @@ class TransferModel(nn.Module):
         if len(priors) != self.members:
             raise ValueError(f"{len(priors)} action priors for {self.members} members")
         a_dim, u_dim = self._action_dims
+        device = next(self.parameters(), torch.empty(0)).device  # none yet while the model is being built
+        if any(p.blends for p in priors):  # every member's table as a matrix [members, drives, reads]
+            for prior in priors:
+                _check_weights(prior.weights("source_to_target", a_dim), a_dim, u_dim, "source_to_target", "source", "target")
+                _check_weights(prior.weights("target_to_source", u_dim), u_dim, a_dim, "target_to_source", "target", "source")
+            for name, direction, reads in (("_prior_u_weight", "source_to_target", a_dim), ("_prior_a_weight", "target_to_source", u_dim)):
+                weights = [p.weights(direction, reads) for p in priors]
+                self.register_buffer(name, torch.as_tensor(weights, dtype=torch.float32, device=device), persistent=False)
+            self.has_action_prior = self.blends = True
+            return
         for prior in priors:
             _check_prior(prior.source_to_target, a_dim, u_dim, "source_to_target", "source", "target")
             _check_prior(prior.target_to_source, u_dim, a_dim, "target_to_source", "target", "source")
@@ -82,12 +93,11 @@ class TransferModel(nn.Module):
         rows = {"_prior_u_index": [p.source_to_target for p in priors], "_prior_a_index": [p.target_to_source for p in priors]}
         # sign per copy: +1 copy, -1 mirrored copy, 0 no counterpart (held at the box's centre)
         signs = {"_prior_u_sign": [p.signs("source_to_target") for p in priors], "_prior_a_sign": [p.signs("target_to_source") for p in priors]}
-        device = next(self.parameters(), torch.empty(0)).device  # none yet while the model is being built
         for name, value in rows.items():
             self.register_buffer(name, torch.as_tensor(value, dtype=torch.long, device=device), persistent=False)
         for name, value in signs.items():
             self.register_buffer(name, torch.as_tensor(value, device=device), persistent=False)
-        self.has_action_prior = True
+        self.has_action_prior, self.blends = True, False
 
     def set_shared_state(self, shared: SharedStateConfig, source_normalizers: Sequence[Any], target_normalizers: Sequence[Any]) -> None:
         """G and F copy the entries both robots share (``shared``) instead of learning them, one normaliser pair a member.
@@ -117,7 +127,8 @@ class TransferModel(nn.Module):
                     full = getattr(layer, p)
                     setattr(layer, p, nn.Parameter(full.data[k : k + 1].clone(), requires_grad=full.requires_grad))
         if self.has_action_prior:
-            for name in ("_prior_u_index", "_prior_a_index", "_prior_u_sign", "_prior_a_sign"):
+            names = ("_prior_u_weight", "_prior_a_weight") if self.blends else ("_prior_u_index", "_prior_a_index", "_prior_u_sign", "_prior_a_sign")
+            for name in names:
                 setattr(one, name, getattr(self, name)[k : k + 1].clone())
         one.F.pin_member(k)
         one.G.pin_member(k)
@@ -126,12 +137,16 @@ class TransferModel(nn.Module):
 
     def prior_target_action(self, a: torch.Tensor) -> torch.Tensor:
         """H0(a): each target actuator copies its source actuator, rescaled between the boxes (mirrored where its sign is -1,
-        the box's centre where it is 0)."""
+        the box's centre where it is 0), or blends them as its row of weights says."""
+        if self.blends:
+            return blend_actuators(a, self._prior_u_weight, self.inv_X, self.inv_Y)
         return copy_actuators(a, self._prior_u_index, self._prior_u_sign, self.inv_X, self.inv_Y)
 
     def prior_source_action(self, u: torch.Tensor) -> torch.Tensor:
         """P0(u): each source actuator copies its target actuator, rescaled between the boxes (mirrored where its sign is -1,
-        the box's centre where it is 0)."""
+        the box's centre where it is 0), or blends them as its row of weights says."""
+        if self.blends:
+            return blend_actuators(u, self._prior_a_weight, self.inv_Y, self.inv_X)
         return copy_actuators(u, self._prior_a_index, self._prior_a_sign, self.inv_Y, self.inv_X)
 
     def state_map_parameters(self) -> list[nn.Parameter]:
@@ -168,6 +183,30 @@ def copy_actuators(action: torch.Tensor, index: torch.Tensor, sign: torch.Tensor
     unit = torch.where(sign < 0, 1.0 - unit, unit)
     unit = torch.where(sign == 0, torch.full_like(unit, 0.5), unit)
     return to_box.low + unit * (to_box.high - to_box.low)
+
+
+def blend_actuators(action: torch.Tensor, weights: torch.Tensor, from_box: Any, to_box: Any) -> torch.Tensor:
+    """``out_i = c_i + r_i * clip(sum_k w_ik (action_k - c_k) / r_k, -1, 1)``: each output actuator a blend of the input
+    ones in their boxes' units (``c`` a box's centre, ``r`` its half-width).
+
+    ``weights`` is ``[members, out, in]``: member k's rows of ``action`` (``[members, batch, in]``;
+    ``[batch, in]`` for one member) use matrix k. A one-hot row is :func:`copy_actuators`' copy
+    (``-1``: mirrored), a row of zeros holds the actuator at its box's centre.
+    """
+    c_in, r_in = (from_box.high + from_box.low) / 2, (from_box.high - from_box.low) / 2
+    c_out, r_out = (to_box.high + to_box.low) / 2, (to_box.high - to_box.low) / 2
+    unit = (action - c_in) / r_in
+    if action.dim() == 2 or len(weights) == 1:
+        mixed = unit @ weights[0].T
+    else:
+        mixed = torch.einsum("mbi,moi->mbo", unit, weights)
+    return c_out + r_out * mixed.clamp(-1.0, 1.0)
+
+
+def _check_weights(weights: list[list[float]], from_dim: int, to_dim: int, name: str, from_role: str, to_role: str) -> None:
+    if len(weights) != to_dim or len(weights[0]) != from_dim:
+        raise ValueError(f"action_prior.{name}_weights is {len(weights)} x {len(weights[0])}; the {to_role} action has {to_dim} dims "
+                         f"and the {from_role} action {from_dim} (a row per {to_role} actuator, a weight per {from_role} one)")
 
 
 def _check_prior(index: list[int], from_dim: int, to_dim: int, name: str, from_role: str, to_role: str) -> None:

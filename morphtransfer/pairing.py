@@ -72,6 +72,8 @@ it still, the fifth candidate, transfers far better than any copy (results/READM
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import itertools
 import math
 from collections.abc import Sequence
@@ -656,5 +658,98 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
     return DiscoveredPairing(candidates[chosen], candidates, scores, chosen, time.time() - start), members
 
 
-__all__ = ["DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
-           "derive_action_prior", "discover_action_prior", "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidate_count", "open_candidates"]
+#: the weights a searched blend row tries for each source motor (:func:`search_blends`)
+BLEND_VALUES = (-1.0, -0.5, 0.0, 0.5, 1.0)
+BLEND_CANDIDATE_LIMIT = 125  #: most blends :func:`search_blends` scores (each a few episodes of realism rollouts)
+
+
+@dataclass
+class BlendSearch:
+    """What :func:`search_blends` tried and kept: for each candidate, the searched motors' rows and its realism."""
+
+    motors: list[int]
+    rows: list[list[list[float]]]
+    scores: list[float]
+    chosen: int
+    prior: ActionPriorConfig  #: the table with the chosen rows
+
+    def as_dict(self) -> dict[str, Any]:
+        """The search, for results files."""
+        return {"found_by": "state realism of the transferred policy's rollouts, one candidate blend of the held motors each "
+                            "(morphtransfer.pairing.search_blends; no target reward read)",
+                "motors": self.motors, "chosen": self.chosen, "chosen_rows": self.rows[self.chosen],
+                "candidates": self.rows, "scores": self.scores, "source_to_target_weights": self.prior.source_to_target_weights}
+
+
+def held_motors(prior: ActionPriorConfig, reads: int) -> list[int]:
+    """The target motors ``prior`` holds at their boxes' centres (a row of zero weights: sign 0 in a table)."""
+    return [i for i, row in enumerate(prior.weights("source_to_target", reads)) if not any(row)]
+
+
+def blend_candidates(prior: ActionPriorConfig, motors: Sequence[int], reads: int, values: Sequence[float] = BLEND_VALUES,
+                     limit: int = BLEND_CANDIDATE_LIMIT) -> list[ActionPriorConfig]:
+    """``prior`` with the rows of ``motors`` (target motors) set to every blend of the ``reads`` source motors whose
+    weights are in ``values``: ``len(values) ** (len(motors) * reads)`` candidates, at most ``limit``."""
+    count = len(values) ** (len(motors) * reads)
+    if not motors or count > limit:
+        raise ValueError(f"a blend search of target motors {list(motors)} over {reads} source motors with {len(values)} weights "
+                         f"each is {count} candidates; the limit is {limit}" if motors else "a blend search needs motors to search")
+    base = prior.weights("source_to_target", reads)
+    out = []
+    for flat in itertools.product(values, repeat=len(motors) * reads):
+        weights = [list(row) for row in base]
+        for n, motor in enumerate(motors):
+            weights[motor] = [float(w) for w in flat[n * reads:(n + 1) * reads]]
+        out.append(dataclasses.replace(prior, source_to_target=[], source_to_target_signs=[], source_to_target_weights=weights))
+    return out
+
+
+def with_action_prior(maps: Any, prior: ActionPriorConfig) -> Any:
+    """A copy of ``maps`` (one :class:`~morphtransfer.maps.TransferMaps`) whose joint table is ``prior``."""
+    from morphtransfer.maps import TransferMaps
+
+    model = copy.deepcopy(maps.model)
+    model.set_action_prior(prior)
+    return TransferMaps(model, dataclasses.replace(maps.config, action_prior=prior), (maps.observation_space, maps.action_space),
+                        (maps.target_observation_space, maps.target_action_space), maps.source_normalizer, maps.target_normalizer,
+                        maps.selection, (maps.source_name, maps.target_name))
+
+
+def search_blends(maps: Any, policy: Any, source_env: Any, target_env: Any, motors: Sequence[int] | None = None,
+                  values: Sequence[float] = BLEND_VALUES, progress: bool = False) -> tuple[Any, BlendSearch]:
+    """Drive the motors a joint table holds still by the blend of source motors whose transfer looks most like the
+    source policy's own states; no target reward is read.
+
+    ``maps``: fitted maps whose action maps are their table (``Method.table_actions``, as
+    ``dcc-table``; the state map it trained reads the table's other direction alone, so
+    changing these rows leaves it as fitted). Each candidate of :func:`blend_candidates`
+    (``motors``: default the held ones) is scored by :func:`~morphtransfer.maps.realism_scorer`
+    with the maps' own config (the same episodes for each), and the lowest is kept; the
+    held table itself is among them (every weight 0). Returns the maps with the kept
+    table and the search.
+    """
+    from tqdm.auto import tqdm
+
+    from morphtransfer.maps import realism_scorer
+
+    if not maps.method.table_actions:
+        raise ValueError(f"search_blends changes the joint table the action maps copy, and method {maps.config.method!r} learns "
+                         "its own action maps; fit with a method whose action maps are the table (dcc-table)")
+    reads = maps.action_space.shape[0]
+    prior = maps.config.action_prior
+    motors = held_motors(prior, reads) if motors is None else list(motors)
+    candidates = blend_candidates(prior, motors, reads, values)
+    score = realism_scorer(maps.config, policy, source_env, target_env)
+    scores = [float(score(with_action_prior(maps, c))) for c in tqdm(candidates, desc="blend search", disable=not progress)]
+    finite = np.where(np.isfinite(scores), scores, np.inf)
+    if not np.isfinite(finite).any():
+        raise ValueError(f"search_blends: no candidate's realism score is finite ({scores[:5]}...)")
+    chosen = int(np.argmin(finite))
+    rows = [[c.source_to_target_weights[m] for m in motors] for c in candidates]
+    return with_action_prior(maps, candidates[chosen]), BlendSearch(motors, rows, scores, chosen, candidates[chosen])
+
+
+__all__ = ["BLEND_VALUES", "BlendSearch", "DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
+           "blend_candidates", "derive_action_prior", "discover_action_prior", "held_motors",
+           "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidate_count", "open_candidates",
+           "search_blends", "with_action_prior"]

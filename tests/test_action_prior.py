@@ -43,6 +43,48 @@ def test_prior_holds_actuators_without_counterpart_at_the_box_centre():
         ActionPriorConfig(source_to_target=[0], target_to_source=[0], source_to_target_signs=[2])
 
 
+def test_a_blended_motor_is_its_rows_weighted_sum_in_box_units_and_a_one_hot_row_is_a_copy():
+    table = ActionPriorConfig(source_to_target=[1, 0, 0], target_to_source=[2, 0], source_to_target_signs=[1, 0, -1],
+                              target_to_source_signs=[0, 1])
+    as_weights = ActionPriorConfig(source_to_target_weights=table.weights("source_to_target", 2),
+                                   target_to_source_weights=table.weights("target_to_source", 3))
+    assert as_weights.weights("source_to_target", 2) == [[0, 1], [0, 0], [-1, 0]]
+    a, u = torch.tensor([[0.5, -1.0], [-0.5, 0.3]]), torch.tensor([[2.0, 0.0, -0.5], [-1.0, 0.7, 0.2]])
+    copies, blends = build(table), build(as_weights)
+    assert blends.blends and not copies.blends
+    assert torch.allclose(blends.prior_target_action(a), copies.prior_target_action(a))
+    assert torch.allclose(blends.prior_source_action(u), copies.prior_source_action(u))
+    # u2 = -0.5 a0 + 0.5 a1 in [-1, 1]; u0 = a0 + a1, clipped to the box, in [-2, 2]: 2 * clip(0.5 - 1.0) = -1;
+    # u1 = 0.5 + 0.5 * clip(2 * a0) in [0, 1]: a0 = 0.5 gives the top, 1
+    mixed = build(ActionPriorConfig(source_to_target_weights=[[1, 1], [2, 0], [-0.5, 0.5]], target_to_source=[2, 0]))
+    assert mixed.prior_target_action(a).tolist() == [pytest.approx([-1.0, 1.0, -0.75]), pytest.approx([-0.4, 0.0, 0.4])]
+    # a batched model holds each member's matrix, and a member alone keeps its own
+    blend = ActionPriorConfig(source_to_target_weights=[[1, 1], [2, 0], [-0.5, 0.5]], target_to_source=[2, 0])
+    two = get_method("ecc-prior").build(4, -np.ones(2), np.ones(2), 5, np.array([-2.0, 0.0, -1.0]), np.array([2.0, 1.0, 1.0]),
+                                        NetConfig(), action_prior=[table, blend], seeds=[0, 1])
+    both = two.prior_target_action(torch.stack([a, a]))
+    assert torch.allclose(both[0], copies.prior_target_action(a)) and torch.allclose(both[1], mixed.prior_target_action(a))
+    assert torch.allclose(two.member(1).prior_target_action(a), mixed.prior_target_action(a))
+
+
+def test_weights_are_checked_against_the_table_and_the_robots():
+    with pytest.raises(ValueError, match="both as source_to_target_weights and as the index list"):
+        ActionPriorConfig(source_to_target=[0], target_to_source=[0], source_to_target_weights=[[1.0]])
+    with pytest.raises(ValueError, match="a matrix of finite numbers"):
+        ActionPriorConfig(source_to_target_weights=[[1.0, 0.0], [1.0]], target_to_source=[0])
+    with pytest.raises(ValueError, match="a matrix of finite numbers"):
+        ActionPriorConfig(source_to_target_weights=[[1.0, float("nan")]], target_to_source=[0])
+    with pytest.raises(ValueError, match="needs both"):
+        ActionPriorConfig(source_to_target_weights=[[1.0, 0.0]])
+    with pytest.raises(ValueError, match=r"is 3 x 3; the target action has 3 dims and the source action 2"):
+        build(ActionPriorConfig(source_to_target_weights=[[1, 0, 0]] * 3, target_to_source=[0, 1]))
+    from morphtransfer import load_transfer_config
+
+    config = load_transfer_config("swimmer-4link", overrides=["action_prior.source_to_target=[]", "action_prior.source_to_target_signs=[]",
+                                                              "action_prior.source_to_target_weights=[[1, 0], [0, 1], [-0.5, 0.5]]"])
+    assert config.action_prior.weights("source_to_target", 2)[2] == [-0.5, 0.5] and config.action_prior.given
+
+
 def test_prior_is_required_and_checked():
     with pytest.raises(ValueError, match="action_prior"):
         build(None)

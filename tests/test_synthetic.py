@@ -217,3 +217,36 @@ def test_a_policy_data_round_keeps_the_known_correspondence(learned_maps):
           f"return kept {kept:.0%}")
     assert g1 < max(1.25 * g0, g0 + 0.02) and h1 < max(1.25 * h0, h0 + 0.02), (g0, g1, h0, h1)
     assert kept > 0.8, kept
+
+
+def test_a_blend_search_drives_a_held_motor_as_the_true_map_does(synthetic_data, tmp_path):
+    """Known answer: with G the true state map and the table's target motor 0 held, the realism search over that motor's
+    blends of the two source motors (weights -1, 0, 1) finds the pair's own copy of source motor 1."""
+    from morphtransfer.config import ActionPriorConfig
+    from morphtransfer.pairing import blend_candidates, held_motors, search_blends
+
+    source, target = synthetic_data
+    held = ActionPriorConfig(source_to_target=[1, 0], target_to_source=[1, 0], source_to_target_signs=[0, 1])
+    config = tiny_config("method=dcc-table", "selection.realism_episodes=2")
+    config = dataclasses.replace(config, action_prior=held)
+    maps = untrained_maps(config, source, target)
+    maps.model.F, maps.model.G = true_state_maps(find_linear_env(gym.make(TARGET_ID)), source.normalizer, target.normalizer)
+    assert held_motors(held, 2) == [0]
+    found, search = search_blends(maps, PointMassController(), gym.make(SOURCE_ID), gym.make(TARGET_ID), values=(-1.0, 0.0, 1.0))
+    assert len(search.scores) == 9 and search.rows[search.chosen] == [[0.0, 1.0]], search.scores
+    assert search.scores[search.chosen] < 0.5 * search.scores[search.rows.index([[0.0, 0.0]])]  # far more realistic than held
+    a = np.random.default_rng(0).uniform(-1, 1, size=(50, 2)).astype(np.float32)
+    lin = find_linear_env(gym.make(TARGET_ID))
+    assert np.allclose(found.translate_action(source.obs[:50], a), lin.true_target_action(a), atol=1e-5)
+    assert found.config.action_prior.source_to_target_weights[0] == [0.0, 1.0] and maps.config.action_prior == held  # a copy
+    from morphtransfer import TransferMaps
+    from morphtransfer.pairing import with_action_prior
+
+    blended = with_action_prior(untrained_maps(config, source, target), found.config.action_prior)  # learned G: one that saves
+    loaded = TransferMaps.load(blended.save(tmp_path / "blend.pt"))  # the blend is the saved config's: it loads as it was
+    assert np.array_equal(loaded.translate_action(source.obs[:50], a), found.translate_action(source.obs[:50], a))
+    with pytest.raises(ValueError, match="is 3125 candidates; the limit is 125"):
+        blend_candidates(held, [0], 5)
+    ecc = untrained_maps(tiny_config(), source, target)
+    with pytest.raises(ValueError, match="learns its own action maps"):
+        search_blends(ecc, PointMassController(), gym.make(SOURCE_ID), gym.make(TARGET_ID))
