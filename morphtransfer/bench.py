@@ -163,7 +163,8 @@ def _prior_identity(prior: dict[str, Any]) -> dict[str, Any]:
     the nearest motor (the runs made before it existed)."""
     given = any(prior.get(k) for k in ("source_to_target", "target_to_source", "source_to_target_weights", "target_to_source_weights"))
     return {k: v for k, v in prior.items() if not (k == "open_motors" and (given or v == "nearest"))
-            and not (k.endswith("_weights") and not v)}  # no weights: the key of runs made before they could be given
+            and not (k.endswith("_weights") and not v)  # no weights: the key of runs made before they could be given
+            and not (k == "held_motors" and v == "hold")}  # likewise
 
 
 @dataclass
@@ -368,8 +369,8 @@ def shares_fit(run: Run) -> Run | None:
     A fit scores its checkpoints by every criterion it records and keeps each one's best
     (:func:`morphtransfer.maps.recorded_choice`), and no criterion changes what is trained
     unless scoring draws from the training noise streams
-    (:meth:`~morphtransfer.methods.Method.selection_draws_noise`) or policy-data rounds
-    follow the fit. Then one fit makes the runs of every criterion, each the run a fit of
+    (:meth:`~morphtransfer.methods.Method.selection_draws_noise`) or policy-data rounds or a
+    blend search (``action_prior.held_motors: blend``) follow the fit. Then one fit makes the runs of every criterion, each the run a fit of
     its own would make.
     """
     from morphtransfer.methods import get_method
@@ -378,6 +379,8 @@ def shares_fit(run: Run) -> Run | None:
         return None
     config = run.config()
     if config.rounds.rounds or get_method(run.method).selection_draws_noise(config.train.effect_loss):
+        return None
+    if config.action_prior.held_motors == "blend" and get_method(run.method).table_actions:  # searched after the criterion's pick
         return None
     return dataclasses.replace(run, criterion="")
 

@@ -272,6 +272,11 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
             print(f"seed {maps.config.seed}: pairing {report.action_prior['chosen']} of {report.action_prior['candidates']} "
                   f"candidates (closed-loop effect errors {[round(x, 4) for x in report.action_prior['scores']]}): "
                   f"source_to_target {maps.config.action_prior.source_to_target}, signs {maps.config.action_prior.source_to_target_signs}")
+    for maps, report in fits:
+        if "blend" in report.action_prior:  # action_prior.held_motors: blend
+            b = report.action_prior["blend"]
+            print(f"seed {maps.config.seed}: held target motors {b['motors']} driven by the blend {b['chosen_rows']} of the source "
+                  f"motors (state realism {b['scores'][b['chosen']]:.4f}, the lowest of {len(b['scores'])} blends)")
     for (maps, _), out in zip(members, outs):
         maps.save(out)
         if isinstance(maps, EnsembleMaps):

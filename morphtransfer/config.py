@@ -445,6 +445,8 @@ class EvalConfig:
         _check_range("eval.num_envs", self.num_envs, 1)
 
 
+#: what a given table's held motors do after the fit (:attr:`ActionPriorConfig.held_motors`)
+HELD_MOTORS = ("hold", "blend")
 #: what a derived pairing does with the motors its models leave open (:attr:`ActionPriorConfig.open_motors`)
 OPEN_MOTORS = ("auto", "nearest", "discover")
 
@@ -467,6 +469,14 @@ class ActionPriorConfig:
     mirrored), a held actuator a row of zeros; a blend drives a joint with no
     counterpart from several (the swimmer's third joint, results/README.md). Give a
     direction's weights or its index list, not both.
+
+    ``held_motors`` says what the target motors a given table holds still (a row of zero
+    weights, or sign 0) do: ``"hold"`` keeps them at their boxes' centres; ``"blend"``
+    drives each, after the fit, by the blend of source motors (weights -1 to 1 in steps of
+    0.5) whose transfer looks most like the source policy's own states
+    (:func:`morphtransfer.pairing.search_blends`; no target reward read; needs the source
+    policy and a method whose action maps are the table, as ``dcc-table``; it plays no
+    part for a method that learns its action maps).
     Empty lists: no prior; a method that needs one then derives it from the robots'
     MuJoCo models (:mod:`morphtransfer.pairing`). Only methods that say so
     (``ecc-prior``) use it: it is knowledge about the morphologies the paper's method
@@ -491,9 +501,11 @@ class ActionPriorConfig:
     source_to_target_weights: list[list[float]] = field(default_factory=list)
     target_to_source_weights: list[list[float]] = field(default_factory=list)
     open_motors: str = "auto"
+    held_motors: str = "hold"
 
     def __post_init__(self) -> None:
         _check_choice("action_prior.open_motors", self.open_motors, OPEN_MOTORS)
+        _check_choice("action_prior.held_motors", self.held_motors, HELD_MOTORS)
         for name in ("source_to_target", "target_to_source"):
             for i in getattr(self, name):
                 _check_range(f"action_prior.{name}", i, 0)

@@ -550,6 +550,11 @@ def fit_members(
             raise ValueError(f"selection criterion {rollout_criteria[0]!r} needs fit(policy=...)")
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
         source_env = src.make_env("source") if "realism" in rollout_criteria else None
+    blend_envs = None
+    if base.action_prior.held_motors == "blend" and get_method(base.method).table_actions:
+        if policy is None:
+            raise ValueError("action_prior.held_motors='blend' runs the source policy through each blend; give fit(policy=...)")
+        blend_envs = (src.make_env("source"), tgt.make_env("target"))  # made now: data alone fails before any collection
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:
         if len(seeds) != 1:
@@ -612,6 +617,13 @@ def fit_members(
 
             maps, report.rounds = refine(maps, sources[k], targets[k], data[k][0], data[k][1], policy, configs[k], progress)
             maps.selection = dict(report.rounds[-1]["selection"])
+        if blend_envs is not None:
+            from morphtransfer.pairing import search_blends
+
+            selection = maps.selection
+            maps, search = search_blends(maps, policy, *blend_envs, progress=progress)
+            maps.selection = selection
+            report.action_prior["blend"] = search.as_dict()
         out.append((maps, report))
     return out
 

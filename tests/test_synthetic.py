@@ -250,3 +250,23 @@ def test_a_blend_search_drives_a_held_motor_as_the_true_map_does(synthetic_data,
     ecc = untrained_maps(tiny_config(), source, target)
     with pytest.raises(ValueError, match="learns its own action maps"):
         search_blends(ecc, PointMassController(), gym.make(SOURCE_ID), gym.make(TARGET_ID))
+
+
+def test_a_fit_with_held_motors_blend_searches_them_after_the_fit_and_saves_the_blend(synthetic_data):
+    from morphtransfer.config import ActionPriorConfig
+
+    source, target = synthetic_data
+    held = ActionPriorConfig(source_to_target=[1, 0], target_to_source=[1, 0], source_to_target_signs=[0, 1], held_motors="blend")
+    config = dataclasses.replace(tiny_config("method=dcc-table", "selection.realism_episodes=1"), action_prior=held)
+    with pytest.raises(ValueError, match="held_motors='blend' runs the source policy"):
+        fit(SOURCE_ID, TARGET_ID, config=config, progress=False)
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=PointMassController(), progress=False)
+    blend = report.action_prior["blend"]
+    assert blend["motors"] == [0] and len(blend["candidates"]) == 25 and len(blend["scores"]) == 25
+    assert maps.config.action_prior.source_to_target_weights[0] == blend["chosen_rows"][0]
+    assert blend["scores"][blend["chosen"]] == min(blend["scores"])
+    assert maps.selection["criterion"] == config.selection.criterion  # the checkpoint's selection, kept
+    # a method that learns its action maps keeps its table's held motors as a prior: nothing is searched
+    _, learned = fit(SOURCE_ID, TARGET_ID, config=dataclasses.replace(config, method="ecc-prior"), policy=PointMassController(),
+                     progress=False)
+    assert "blend" not in learned.action_prior
