@@ -554,6 +554,11 @@ def fit_members(
     if base.action_prior.held_motors == "blend" and get_method(base.method).table_actions:
         if policy is None:
             raise ValueError("action_prior.held_motors='blend' runs the source policy through each blend; give fit(policy=...)")
+        from morphtransfer.pairing import blend_candidates, held_motors
+
+        reads = src.action_space.shape[0]
+        for c in configs:  # a table with nothing to search, or too much, fails before any data is collected
+            blend_candidates(c.action_prior, held_motors(c.action_prior, reads), reads)
         blend_envs = (src.make_env("source"), tgt.make_env("target"))  # made now: data alone fails before any collection
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:

@@ -693,7 +693,8 @@ def blend_candidates(prior: ActionPriorConfig, motors: Sequence[int], reads: int
     count = len(values) ** (len(motors) * reads)
     if not motors or count > limit:
         raise ValueError(f"a blend search of target motors {list(motors)} over {reads} source motors with {len(values)} weights "
-                         f"each is {count} candidates; the limit is {limit}" if motors else "a blend search needs motors to search")
+                         f"each is {count} candidates; the limit is {limit}" if motors else
+                         "a blend search needs motors to search: the joint table holds none still (a sign 0, or a row of zero weights)")
     base = prior.weights("source_to_target", reads)
     out = []
     for flat in itertools.product(values, repeat=len(motors) * reads):

@@ -260,6 +260,9 @@ def test_a_fit_with_held_motors_blend_searches_them_after_the_fit_and_saves_the_
     config = dataclasses.replace(tiny_config("method=dcc-table", "selection.realism_episodes=1"), action_prior=held)
     with pytest.raises(ValueError, match="held_motors='blend' runs the source policy"):
         fit(SOURCE_ID, TARGET_ID, config=config, progress=False)
+    copies = dataclasses.replace(config, action_prior=dataclasses.replace(held, source_to_target_signs=[]))
+    with pytest.raises(ValueError, match="the joint table holds none still"):  # before any data is collected
+        fit(source, target, config=copies, policy=PointMassController(), progress=False)
     maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=PointMassController(), progress=False)
     blend = report.action_prior["blend"]
     assert blend["motors"] == [0] and len(blend["candidates"]) == 25 and len(blend["scores"]) == 25
