@@ -2,6 +2,7 @@
 
     python benchmarks/blend_search.py RUN_FOLDER [--episodes 10] [--study-episodes 2] [--out results/pairing/NAME]
     python benchmarks/blend_search.py --handmade swimmer-4link [--study-episodes 2]
+    python benchmarks/blend_search.py RUN_FOLDER --rows "[[-0.5, 0.5]]" --out ...
 
 RUN_FOLDER is a ``morphtransfer transfer PAIR --seeds ...`` output whose maps keep their joint
 table as the action maps (``dcc-table``): for each ``seed<S>/model.pt`` the held motors' rows
@@ -12,7 +13,9 @@ alone, every candidate's return is measured (``--study-episodes`` episodes, the 
 reward read only to report it), so that it can be seen how well realism ranks the blends:
 the Spearman correlation of realism with return, and the chosen blend's regret against the
 best in hindsight. ``--handmade PAIR`` does the same with the pair's hand-made G0 instead of
-a learned state map. Writes ``results.json`` to ``--out``.
+a learned state map. ``--rows`` instead evaluates the run's maps (each seed's chosen
+checkpoint) with the held motors driven by those rows, no search. Writes ``results.json`` to
+``--out``.
 """
 
 from __future__ import annotations
@@ -77,15 +80,34 @@ def search(config, retable, pair_name: str, policy, study_episodes: int) -> dict
     return out
 
 
+def given_rows(maps, rows: list[list[float]], pair_name: str, policy) -> dict:
+    """``maps`` with its held motors driven by ``rows``, and held, each evaluated with the run's own settings."""
+    reads = maps.action_space.shape[0]
+    prior = maps.config.action_prior
+    motors = held_motors(prior, reads)
+    if len(rows) != len(motors):
+        raise SystemExit(f"--rows gives {len(rows)} rows for the {len(motors)} held motors {motors}")
+    weights = prior.weights("source_to_target", reads)
+    for motor, row in zip(motors, rows):
+        weights[motor] = [float(w) for w in row]
+    blend = dataclasses.replace(prior, source_to_target=[], source_to_target_signs=[], source_to_target_weights=weights)
+    out = {"motors": motors, "chosen_rows": rows,
+           "evaluation": {k: _evaluation(pair_name, maps.config.eval, with_action_prior(maps, p), policy) for k, p in (("chosen", blend), ("held", prior))}}
+    print(f"  rows {rows}: {np.mean(out['evaluation']['chosen']['returns']):.1f} (held: {np.mean(out['evaluation']['held']['returns']):.1f})",
+          flush=True)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("folder", nargs="?", help="a 'morphtransfer transfer --seeds' output folder of dcc-table maps")
     parser.add_argument("--handmade", metavar="PAIR", help="instead: the pair's hand-made G0 as the state map")
     parser.add_argument("--study-episodes", type=int, default=2)
+    parser.add_argument("--rows", type=json.loads, help="instead of the search: the held motors' rows to evaluate, as JSON")
     parser.add_argument("--out", required=True, help="folder for results.json")
     args = parser.parse_args()
-    if bool(args.folder) == bool(args.handmade):
-        raise SystemExit("give a run folder or --handmade PAIR")
+    if bool(args.folder) == bool(args.handmade) or (args.rows and not args.folder):
+        raise SystemExit("give a run folder or --handmade PAIR (--rows: with a run folder)")
     torch.set_num_threads(1)
     start, results = time.time(), {"command": " ".join(sys.argv), "versions": library_versions(), "machine": machine(),
                                     "study_episodes": args.study_episodes, "study_seeds": [STUDY_SEED, STUDY_SEED + args.study_episodes - 1]}
@@ -108,6 +130,9 @@ def main() -> None:
         for seed in seeds:
             print(f"seed {seed}", flush=True)
             maps = load_maps(folder / f"seed{seed}" / "model.pt", gym.make(pair.target_id))
+            if args.rows:
+                results["seeds"][seed] = given_rows(maps, args.rows, pair_name, policy)
+                continue
             results["seeds"][seed] = search(maps.config, lambda prior, m=maps: with_action_prior(m, prior), pair_name, policy,
                                             args.study_episodes)
         chosen = [float(np.mean(r["evaluation"]["chosen"]["returns"])) for r in results["seeds"].values()]

@@ -10,6 +10,6 @@ criteria: [unpaired, target-return]
 method_set:
   ecc-prior: [train.effect_loss=l1]
 # The swimmer's runs keep the settings they were made with: every state entry learned, joint 3
-# copying joint 1 (its config now shares the head and holds joint 3).
+# copying joint 1 (its config now shares the head, holds joint 3 in the fit and blends it after).
 pair_set:
-  swimmer-4link: ["shared_state.derive=none", "action_prior.source_to_target_signs=[]"]
+  swimmer-4link: ["shared_state.derive=none", "action_prior.source_to_target_signs=[]", "action_prior.held_blend=[]"]

@@ -17,5 +17,5 @@ method_set:
 # (their configs now hold them).
 pair_set:
   halfcheetah-3leg: ["shared_state.source=[]", "shared_state.target=[]"]
-  swimmer-4link: ["shared_state.derive=none", "action_prior.source_to_target_signs=[]"]
+  swimmer-4link: ["shared_state.derive=none", "action_prior.source_to_target_signs=[]", "action_prior.held_blend=[]"]
   ant-5leg: ["shared_state.derive=none", "action_prior.source_to_target_signs=[]"]

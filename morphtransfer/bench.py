@@ -164,7 +164,7 @@ def _prior_identity(prior: dict[str, Any]) -> dict[str, Any]:
     given = any(prior.get(k) for k in ("source_to_target", "target_to_source", "source_to_target_weights", "target_to_source_weights"))
     return {k: v for k, v in prior.items() if not (k == "open_motors" and (given or v == "nearest"))
             and not (k.endswith("_weights") and not v)  # no weights: the key of runs made before they could be given
-            and not (k == "held_motors" and v == "hold")}  # likewise
+            and not (k == "held_motors" and v == "hold") and not (k == "held_blend" and not v)}  # likewise
 
 
 @dataclass
@@ -311,7 +311,12 @@ def handmade_maps(pair_name: str, config: TransferConfig):
         raise ValueError(f"pair {pair.name!r}: the hand-made maps copy motors as action_prior says, and its config has none")
     source, target = gym.make(pair.source_id), gym.make(pair.target_id)
     state = np.asarray(pair.handmade_state_index)
-    weights = torch.as_tensor(prior.weights("source_to_target", source.action_space.shape[0]), dtype=torch.float32)[None]
+    reads = source.action_space.shape[0]
+    if prior.held_blend:  # the held motors driven as the config's rows say, as a fit's maps are after it
+        from morphtransfer.pairing import blended, held_motors
+
+        prior = blended(prior, held_motors(prior, reads), prior.held_blend, reads)
+    weights = torch.as_tensor(prior.weights("source_to_target", reads), dtype=torch.float32)[None]
     boxes = [SimpleNamespace(low=torch.as_tensor(env.action_space.low), high=torch.as_tensor(env.action_space.high))
              for env in (source, target)]
 
@@ -370,7 +375,7 @@ def shares_fit(run: Run) -> Run | None:
     (:func:`morphtransfer.maps.recorded_choice`), and no criterion changes what is trained
     unless scoring draws from the training noise streams
     (:meth:`~morphtransfer.methods.Method.selection_draws_noise`) or policy-data rounds or a
-    blend search (``action_prior.held_motors: blend``) follow the fit. Then one fit makes the runs of every criterion, each the run a fit of
+    blend (``action_prior.held_motors: blend``, ``held_blend``) follow the fit. Then one fit makes the runs of every criterion, each the run a fit of
     its own would make.
     """
     from morphtransfer.methods import get_method
@@ -380,7 +385,8 @@ def shares_fit(run: Run) -> Run | None:
     config = run.config()
     if config.rounds.rounds or get_method(run.method).selection_draws_noise(config.train.effect_loss):
         return None
-    if config.action_prior.held_motors == "blend" and get_method(run.method).table_actions:  # searched after the criterion's pick
+    if (config.action_prior.held_motors == "blend" or config.action_prior.held_blend) and get_method(run.method).table_actions:
+        # blended after the criterion's pick
         return None
     return dataclasses.replace(run, criterion="")
 

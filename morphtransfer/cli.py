@@ -275,8 +275,10 @@ def _fit_members(pair: morphtransfer_envs.Pair, configs: list[TransferConfig], d
     for maps, report in fits:
         if "blend" in report.action_prior:  # action_prior.held_motors: blend
             b = report.action_prior["blend"]
+            how = (f"state realism {b['scores'][b['chosen']]:.4f}, the lowest of {len(b['scores'])} blends" if "scores" in b
+                   else "action_prior.held_blend")
             print(f"seed {maps.config.seed}: held target motors {b['motors']} driven by the blend {b['chosen_rows']} of the source "
-                  f"motors (state realism {b['scores'][b['chosen']]:.4f}, the lowest of {len(b['scores'])} blends)")
+                  f"motors ({how})")
     for (maps, _), out in zip(members, outs):
         maps.save(out)
         if isinstance(maps, EnsembleMaps):

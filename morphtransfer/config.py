@@ -476,7 +476,11 @@ class ActionPriorConfig:
     0.5) whose transfer looks most like the source policy's own states
     (:func:`morphtransfer.pairing.search_blends`; no target reward read; needs the source
     policy and a method whose action maps are the table, as ``dcc-table``; it plays no
-    part for a method that learns its action maps).
+    part for a method that learns its action maps). ``held_blend`` gives those rows
+    instead, one per held motor in order (a weight per source motor): the fit and its
+    checkpoint selection hold the motors, and the maps then drive them so (the swimmer's
+    third joint, whose blend realism ranks first through the hand-made state map, while
+    through a learned one it does not: results/README.md).
     Empty lists: no prior; a method that needs one then derives it from the robots'
     MuJoCo models (:mod:`morphtransfer.pairing`). Only methods that say so
     (``ecc-prior``) use it: it is knowledge about the morphologies the paper's method
@@ -502,6 +506,7 @@ class ActionPriorConfig:
     target_to_source_weights: list[list[float]] = field(default_factory=list)
     open_motors: str = "auto"
     held_motors: str = "hold"
+    held_blend: list[list[float]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         _check_choice("action_prior.open_motors", self.open_motors, OPEN_MOTORS)
@@ -520,6 +525,12 @@ class ActionPriorConfig:
                             or not all(isinstance(w, (int, float)) and math.isfinite(w) for row in weights for w in row)):
                 raise ValueError(f"action_prior.{name}_weights must be a matrix of finite numbers, one row of equal length per "
                                  f"actuator, got {weights}")
+        if self.held_blend and self.held_motors != "hold":
+            raise ValueError(f"action_prior.held_blend gives the held motors' rows and held_motors={self.held_motors!r} searches "
+                             "them: give one")
+        if self.held_blend and not all(isinstance(row, list) and row and all(isinstance(w, (int, float)) and math.isfinite(w)
+                                                                             for w in row) for row in self.held_blend):
+            raise ValueError(f"action_prior.held_blend must be rows of finite numbers, one per held motor, got {self.held_blend}")
         if self.has("source_to_target") != self.has("target_to_source"):
             raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")
         if self.open_motors == "discover" and self.given:

@@ -551,6 +551,12 @@ def fit_members(
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
         source_env = src.make_env("source") if "realism" in rollout_criteria else None
     blend_envs = None
+    if base.action_prior.held_blend and get_method(base.method).table_actions:
+        from morphtransfer.pairing import blended, held_motors
+
+        reads = src.action_space.shape[0]
+        for c in configs:  # rows that do not fit the table fail before any data is collected
+            blended(c.action_prior, held_motors(c.action_prior, reads), c.action_prior.held_blend, reads)
     if base.action_prior.held_motors == "blend" and get_method(base.method).table_actions:
         if policy is None:
             raise ValueError("action_prior.held_motors='blend' runs the source policy through each blend; give fit(policy=...)")
@@ -622,6 +628,16 @@ def fit_members(
 
             maps, report.rounds = refine(maps, sources[k], targets[k], data[k][0], data[k][1], policy, configs[k], progress)
             maps.selection = dict(report.rounds[-1]["selection"])
+        if base.action_prior.held_blend and get_method(base.method).table_actions:
+            from morphtransfer.pairing import blended, held_motors, with_action_prior
+
+            prior, reads = maps.config.action_prior, maps.action_space.shape[0]
+            motors = held_motors(prior, reads)
+            selection = maps.selection
+            maps = with_action_prior(maps, blended(prior, motors, prior.held_blend, reads))
+            maps.selection = selection
+            report.action_prior["blend"] = {"found_by": "given in the config (action_prior.held_blend), applied after the fit and "
+                                                        "its checkpoint selection", "motors": motors, "chosen_rows": prior.held_blend}
         if blend_envs is not None:
             from morphtransfer.pairing import search_blends
 

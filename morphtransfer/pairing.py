@@ -705,6 +705,17 @@ def blend_candidates(prior: ActionPriorConfig, motors: Sequence[int], reads: int
     return out
 
 
+def blended(prior: ActionPriorConfig, motors: Sequence[int], rows: Sequence[Sequence[float]], reads: int) -> ActionPriorConfig:
+    """``prior`` as weights, with target motors ``motors`` driven by ``rows`` (a weight per source motor each)."""
+    if len(rows) != len(motors) or any(len(row) != reads for row in rows):
+        raise ValueError(f"{len(rows)} blend rows of {[len(r) for r in rows]} weights for the held target motors {list(motors)}, "
+                         f"{reads} source motors: one row a held motor, a weight per source motor")
+    weights = prior.weights("source_to_target", reads)
+    for motor, row in zip(motors, rows):
+        weights[motor] = [float(w) for w in row]
+    return dataclasses.replace(prior, source_to_target=[], source_to_target_signs=[], source_to_target_weights=weights, held_blend=[])
+
+
 def with_action_prior(maps: Any, prior: ActionPriorConfig) -> Any:
     """A copy of ``maps`` (one :class:`~morphtransfer.maps.TransferMaps`) whose joint table is ``prior``."""
     from morphtransfer.maps import TransferMaps
@@ -751,6 +762,6 @@ def search_blends(maps: Any, policy: Any, source_env: Any, target_env: Any, moto
 
 
 __all__ = ["BLEND_VALUES", "BlendSearch", "DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
-           "blend_candidates", "derive_action_prior", "discover_action_prior", "held_motors",
+           "blend_candidates", "blended", "derive_action_prior", "discover_action_prior", "held_motors",
            "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidate_count", "open_candidates",
            "search_blends", "with_action_prior"]

@@ -288,12 +288,17 @@ def test_the_handmade_reference_row_is_the_pairs_index_maps_run_once(tmp_path):
         maps = handmade_maps(pair, config)
         import morphtransfer_envs
 
-        g0, h0 = index_maps(list(morphtransfer_envs.get_pair(pair).handmade_state_index), config.action_prior.source_to_target,
-                            config.action_prior.signs("source_to_target"))
+        g0 = index_maps(list(morphtransfer_envs.get_pair(pair).handmade_state_index), [])[0]
+        weights = np.asarray(config.action_prior.weights("source_to_target", maps.action_space.shape[0]))
+        if config.action_prior.held_blend:  # the swimmer's third joint, held in the table, blended after
+            weights[2] = config.action_prior.held_blend[0]
         y = rng.normal(size=(5, maps.target_observation_space.shape[0])).astype(np.float32)
         a = rng.uniform(-1, 1, size=(5, maps.action_space.shape[0])).astype(np.float32)
         assert np.array_equal(maps.translate_observation(y), g0(y))
-        assert np.allclose(maps.translate_action(g0(y), a), h0(None, a))  # both boxes are [-1, 1]
+        assert np.allclose(maps.translate_action(g0(y), a), np.clip(a @ weights.T, -1, 1))  # both boxes are [-1, 1]
+        if not config.action_prior.held_blend:  # a table of copies: the script's index copy
+            h0 = index_maps([], config.action_prior.source_to_target, config.action_prior.signs("source_to_target"))[1]
+            assert np.allclose(maps.translate_action(g0(y), a), h0(None, a))
     with pytest.raises(ValueError, match="defines no hand-made maps"):
         handmade_maps("pointmass-linear", load_transfer_config("pointmass-linear"))
 

@@ -157,6 +157,7 @@ def test_a_fit_without_a_table_derives_it_and_says_so():
     assert maps.config.action_prior.source_to_target == [0, 1, 1]  # saved with the maps: the checkpoint says what was used
     given = load_transfer_config("swimmer-4link", overrides=[*SMALL_FIT, "selection.criterion=unpaired"])  # realism needs the policy
     maps, report = fit(*PAIRS["swimmer-4link"], config=given, progress=False)
+    # ecc-prior learns its action maps: the table's held_blend plays no part (dcc-table applies it: tests/test_synthetic.py)
     assert report.action_prior == {"found_by": "given in the config"} and maps.config.action_prior.source_to_target == [0, 1, 0]
 
 

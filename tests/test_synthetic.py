@@ -273,3 +273,26 @@ def test_a_fit_with_held_motors_blend_searches_them_after_the_fit_and_saves_the_
     _, learned = fit(SOURCE_ID, TARGET_ID, config=dataclasses.replace(config, method="ecc-prior"), policy=PointMassController(),
                      progress=False)
     assert "blend" not in learned.action_prior
+
+
+def test_held_blend_rows_drive_the_held_motors_after_a_fit_that_holds_them(synthetic_data):
+    from morphtransfer.config import ActionPriorConfig
+
+    source, target = synthetic_data
+    held = ActionPriorConfig(source_to_target=[1, 0], target_to_source=[1, 0], source_to_target_signs=[0, 1])
+    config = dataclasses.replace(tiny_config("method=dcc-table"), action_prior=held)
+    plain, _ = fit(source, target, config=config, progress=False)
+    given = dataclasses.replace(config, action_prior=dataclasses.replace(held, held_blend=[[0.0, -1.0]]))
+    maps, report = fit(source, target, config=given, progress=False)
+    assert report.action_prior["blend"]["chosen_rows"] == [[0.0, -1.0]] and maps.selection == plain.selection  # the same fit
+    assert maps.config.action_prior.source_to_target_weights == [[0.0, -1.0], [1.0, 0.0]] and not maps.config.action_prior.held_blend
+    y = target.obs[:20]
+    assert np.array_equal(maps.translate_observation(y), plain.translate_observation(y))  # G trains as with the motor held
+    a = np.random.default_rng(0).uniform(-1, 1, size=(20, 2)).astype(np.float32)
+    scale = gym.make(TARGET_ID).action_space.high
+    assert np.allclose(maps.translate_action(source.obs[:20], a), np.stack([-a[:, 1] * scale[0], a[:, 0] * scale[1]], axis=1), atol=1e-5)
+    with pytest.raises(ValueError, match="1 blend rows of \\[3\\] weights for the held target motors \\[0\\], 2 source motors"):
+        fit(source, target, config=dataclasses.replace(config, action_prior=dataclasses.replace(held, held_blend=[[0.0, 1.0, 0.0]])),
+            progress=False)
+    with pytest.raises(ValueError, match="held_blend gives the held motors' rows and held_motors='blend'"):
+        ActionPriorConfig(source_to_target=[1, 0], target_to_source=[1, 0], held_motors="blend", held_blend=[[1.0, 0.0]])
