@@ -38,7 +38,7 @@ from morphtransfer.bench import _evaluation, handmade_maps
 from morphtransfer.data import library_versions, machine
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer.maps import load_maps, realism_scorer
-from morphtransfer.pairing import BLEND_VALUES, blend_candidates, held_motors, with_action_prior
+from morphtransfer.pairing import BLEND_VALUES, blend_candidates, blended, held_motors, with_action_prior
 from morphtransfer.wrapper import CrossDomainTransferWrapper
 from morphtransfer.zoo import load_policy
 
@@ -85,12 +85,7 @@ def given_rows(maps, rows: list[list[float]], pair_name: str, policy) -> dict:
     reads = maps.action_space.shape[0]
     prior = maps.config.action_prior
     motors = held_motors(prior, reads)
-    if len(rows) != len(motors):
-        raise SystemExit(f"--rows gives {len(rows)} rows for the {len(motors)} held motors {motors}")
-    weights = prior.weights("source_to_target", reads)
-    for motor, row in zip(motors, rows):
-        weights[motor] = [float(w) for w in row]
-    blend = dataclasses.replace(prior, source_to_target=[], source_to_target_signs=[], source_to_target_weights=weights)
+    blend = blended(prior, motors, rows, reads)  # rows that do not fit the held motors fail here
     out = {"motors": motors, "chosen_rows": rows,
            "evaluation": {k: _evaluation(pair_name, maps.config.eval, with_action_prior(maps, p), policy) for k, p in (("chosen", blend), ("held", prior))}}
     print(f"  rows {rows}: {np.mean(out['evaluation']['chosen']['returns']):.1f} (held: {np.mean(out['evaluation']['held']['returns']):.1f})",

@@ -695,14 +695,8 @@ def blend_candidates(prior: ActionPriorConfig, motors: Sequence[int], reads: int
         raise ValueError(f"a blend search of target motors {list(motors)} over {reads} source motors with {len(values)} weights "
                          f"each is {count} candidates; the limit is {limit}" if motors else
                          "a blend search needs motors to search: the joint table holds none still (a sign 0, or a row of zero weights)")
-    base = prior.weights("source_to_target", reads)
-    out = []
-    for flat in itertools.product(values, repeat=len(motors) * reads):
-        weights = [list(row) for row in base]
-        for n, motor in enumerate(motors):
-            weights[motor] = [float(w) for w in flat[n * reads:(n + 1) * reads]]
-        out.append(dataclasses.replace(prior, source_to_target=[], source_to_target_signs=[], source_to_target_weights=weights))
-    return out
+    return [blended(prior, motors, [flat[n * reads:(n + 1) * reads] for n in range(len(motors))], reads)
+            for flat in itertools.product(values, repeat=len(motors) * reads)]
 
 
 def blended(prior: ActionPriorConfig, motors: Sequence[int], rows: Sequence[Sequence[float]], reads: int) -> ActionPriorConfig:
