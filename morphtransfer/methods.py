@@ -79,8 +79,11 @@ class TransferModel(nn.Module):
         device = next(self.parameters(), torch.empty(0)).device  # none yet while the model is being built
         if any(p.blends for p in priors):  # every member's table as a matrix [members, drives, reads]
             for prior in priors:
-                _check_weights(prior.weights("source_to_target", a_dim), a_dim, u_dim, "source_to_target", "source", "target")
-                _check_weights(prior.weights("target_to_source", u_dim), u_dim, a_dim, "target_to_source", "target", "source")
+                for name, reads, drives, roles in (("source_to_target", a_dim, u_dim, ("source", "target")),
+                                                   ("target_to_source", u_dim, a_dim, ("target", "source"))):
+                    if getattr(prior, name):  # an index list: its indices checked before it becomes rows
+                        _check_prior(getattr(prior, name), reads, drives, name, *roles)
+                    _check_weights(prior.weights(name, reads), reads, drives, name, *roles)
             for name, direction, reads in (("_prior_u_weight", "source_to_target", a_dim), ("_prior_a_weight", "target_to_source", u_dim)):
                 weights = [p.weights(direction, reads) for p in priors]
                 self.register_buffer(name, torch.as_tensor(weights, dtype=torch.float32, device=device), persistent=False)

@@ -78,6 +78,8 @@ def test_weights_are_checked_against_the_table_and_the_robots():
         ActionPriorConfig(source_to_target_weights=[[1.0, 0.0]])
     with pytest.raises(ValueError, match=r"is 3 x 3; the target action has 3 dims and the source action 2"):
         build(ActionPriorConfig(source_to_target_weights=[[1, 0, 0]] * 3, target_to_source=[0, 1]))
+    with pytest.raises(ValueError, match=r"target_to_source: indices \[5\] are outside the target action's 3 dims"):
+        build(ActionPriorConfig(source_to_target_weights=[[1, 0]] * 3, target_to_source=[0, 5]))
     from morphtransfer import load_transfer_config
 
     config = load_transfer_config("swimmer-4link", overrides=["action_prior.source_to_target=[]", "action_prior.source_to_target_signs=[]",
