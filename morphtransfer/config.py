@@ -445,6 +445,12 @@ class EvalConfig:
         _check_range("eval.num_envs", self.num_envs, 1)
 
 
+def _finite_rows(rows: Any) -> bool:
+    """Whether ``rows`` is a list of equally long, non-empty lists of finite numbers (a weight matrix)."""
+    return all(isinstance(row, list) and row and len(row) == len(rows[0]) and
+               all(isinstance(w, (int, float)) and math.isfinite(w) for w in row) for row in rows)
+
+
 #: what a given table's held motors do after the fit (:attr:`ActionPriorConfig.held_motors`)
 HELD_MOTORS = ("hold", "blend")
 #: what a derived pairing does with the motors its models leave open (:attr:`ActionPriorConfig.open_motors`)
@@ -521,15 +527,13 @@ class ActionPriorConfig:
                 raise ValueError(f"action_prior.{name}_signs: each entry is 1, -1 or 0 (no counterpart), got {signs}")
             if weights and (getattr(self, name) or signs):
                 raise ValueError(f"action_prior gives {name} both as {name}_weights and as the index list {name}: give one")
-            if weights and (any(not isinstance(row, list) or len(row) != len(weights[0]) or not row for row in weights)
-                            or not all(isinstance(w, (int, float)) and math.isfinite(w) for row in weights for w in row)):
+            if weights and not _finite_rows(weights):
                 raise ValueError(f"action_prior.{name}_weights must be a matrix of finite numbers, one row of equal length per "
                                  f"actuator, got {weights}")
         if self.held_blend and self.held_motors != "hold":
             raise ValueError(f"action_prior.held_blend gives the held motors' rows and held_motors={self.held_motors!r} searches "
                              "them: give one")
-        if self.held_blend and not all(isinstance(row, list) and row and all(isinstance(w, (int, float)) and math.isfinite(w)
-                                                                             for w in row) for row in self.held_blend):
+        if self.held_blend and not _finite_rows(self.held_blend):
             raise ValueError(f"action_prior.held_blend must be rows of finite numbers, one per held motor, got {self.held_blend}")
         if self.has("source_to_target") != self.has("target_to_source"):
             raise ValueError("action_prior needs both source_to_target and target_to_source (or neither)")

@@ -550,22 +550,19 @@ def fit_members(
             raise ValueError(f"selection criterion {rollout_criteria[0]!r} needs fit(policy=...)")
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
         source_env = src.make_env("source") if "realism" in rollout_criteria else None
+    # a table's held motors blended after the fit (action_prior.held_blend, or held_motors: blend's search)
+    prior0 = base.action_prior
+    blending = bool(prior0.held_blend or prior0.held_motors == "blend") and get_method(base.method).table_actions
     blend_envs = None
-    if base.action_prior.held_blend and get_method(base.method).table_actions:
-        from morphtransfer.pairing import blended, held_motors
+    if blending:
+        from morphtransfer.pairing import check_held_blend
 
-        reads = src.action_space.shape[0]
-        for c in configs:  # rows that do not fit the table fail before any data is collected
-            blended(c.action_prior, held_motors(c.action_prior, reads), c.action_prior.held_blend, reads)
-    if base.action_prior.held_motors == "blend" and get_method(base.method).table_actions:
-        if policy is None:
+        if prior0.held_motors == "blend" and policy is None:
             raise ValueError("action_prior.held_motors='blend' runs the source policy through each blend; give fit(policy=...)")
-        from morphtransfer.pairing import blend_candidates, held_motors
-
-        reads = src.action_space.shape[0]
-        for c in configs:  # a table with nothing to search, or too much, fails before any data is collected
-            blend_candidates(c.action_prior, held_motors(c.action_prior, reads), reads)
-        blend_envs = (src.make_env("source"), tgt.make_env("target"))  # made now: data alone fails before any collection
+        for c in configs:  # a table with nothing to blend, rows that do not fit it, or too many blends fail before any data
+            check_held_blend(c.action_prior, src.action_space.shape[0])
+        if prior0.held_motors == "blend":
+            blend_envs = (src.make_env("source"), tgt.make_env("target"))  # made now: data alone fails before any collection
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:
         if len(seeds) != 1:
@@ -628,23 +625,10 @@ def fit_members(
 
             maps, report.rounds = refine(maps, sources[k], targets[k], data[k][0], data[k][1], policy, configs[k], progress)
             maps.selection = dict(report.rounds[-1]["selection"])
-        if base.action_prior.held_blend and get_method(base.method).table_actions:
-            from morphtransfer.pairing import blended, held_motors, with_action_prior
+        if blending:
+            from morphtransfer.pairing import blend_held
 
-            prior, reads = maps.config.action_prior, maps.action_space.shape[0]
-            motors = held_motors(prior, reads)
-            selection = maps.selection
-            maps = with_action_prior(maps, blended(prior, motors, prior.held_blend, reads))
-            maps.selection = selection
-            report.action_prior["blend"] = {"found_by": "given in the config (action_prior.held_blend), applied after the fit and "
-                                                        "its checkpoint selection", "motors": motors, "chosen_rows": prior.held_blend}
-        if blend_envs is not None:
-            from morphtransfer.pairing import search_blends
-
-            selection = maps.selection
-            maps, search = search_blends(maps, policy, *blend_envs, progress=progress)
-            maps.selection = selection
-            report.action_prior["blend"] = search.as_dict()
+            maps, report.action_prior["blend"] = blend_held(maps, policy, blend_envs, progress)
         out.append((maps, report))
     return out
 
