@@ -1,13 +1,15 @@
 """Drive a held motor by a blend of source motors, chosen by state realism: the search, and what every blend returns.
 
     python benchmarks/blend_search.py RUN_FOLDER [--episodes 10] [--study-episodes 2] [--out results/pairing/NAME]
-    python benchmarks/blend_search.py --handmade swimmer-4link [--study-episodes 2]
+    python benchmarks/blend_search.py --handmade swimmer-4link [--study-episodes 2] [--strategy beam]
     python benchmarks/blend_search.py RUN_FOLDER --rows "[[-0.5, 0.5]]" --out ...
 
 RUN_FOLDER is a ``morphtransfer transfer PAIR --seeds ...`` output whose maps keep their joint
 table as the action maps (``dcc-table``): for each ``seed<S>/model.pt`` the held motors' rows
-are searched (:func:`morphtransfer.pairing.search_blends`: every blend with weights in
-``BLEND_VALUES``, each scored by the state realism of its rollouts; no target reward read),
+are searched (:func:`morphtransfer.pairing.search_rows`, as ``search_blends`` searches: every
+blend with weights in ``BLEND_VALUES``, or a beam search over them where there are more
+than ``BLEND_CANDIDATE_LIMIT`` or ``--strategy beam`` asks, each scored by the state
+realism of its rollouts; no target reward read),
 the chosen table is evaluated with the run's own evaluation settings, and, for the study
 alone, every candidate's return is measured (``--study-episodes`` episodes, the target
 reward read only to report it), so that it can be seen how well realism ranks the blends:
@@ -38,7 +40,7 @@ from morphtransfer.bench import _evaluation, handmade_maps
 from morphtransfer.data import library_versions, machine
 from morphtransfer.evaluation import evaluate_in_env
 from morphtransfer.maps import load_maps, realism_scorer
-from morphtransfer.pairing import BLEND_VALUES, blend_candidates, blended, held_motors, with_action_prior
+from morphtransfer.pairing import BLEND_STRATEGIES, BLEND_VALUES, blended, held_motors, search_rows, with_action_prior
 from morphtransfer.wrapper import CrossDomainTransferWrapper
 from morphtransfer.zoo import load_policy
 
@@ -48,7 +50,7 @@ from selection_study import spearman  # noqa: E402  (the one rank correlation of
 STUDY_SEED = 1000  #: the study's episodes: seeds 1000.. (the evaluation's own seeds are the run config's)
 
 
-def search(config, retable, pair_name: str, policy, study_episodes: int) -> dict:
+def search(config, retable, pair_name: str, policy, study_episodes: int, strategy: str = "auto") -> dict:
     """The realism search over the held motors of ``config``'s table, each candidate's return, and the pick's evaluation.
 
     ``retable(prior)``: the maps with their joint table ``prior``.
@@ -57,23 +59,26 @@ def search(config, retable, pair_name: str, policy, study_episodes: int) -> dict
     source, target = gym.make(pair.source_id), gym.make(pair.target_id)
     reads = source.action_space.shape[0]
     motors = held_motors(config.action_prior, reads)
-    candidates = blend_candidates(config.action_prior, motors, reads)
-    score = realism_scorer(config, policy, source, target)
-    rows = []
-    for candidate in candidates:
-        blended = retable(candidate)
-        realism = float(score(blended))
-        study = evaluate_in_env(CrossDomainTransferWrapper(target, blended), policy, study_episodes, STUDY_SEED)
-        rows.append({"rows": [candidate.source_to_target_weights[m] for m in motors], "realism": realism,
-                     "study_return": study["return_mean"]})
-        print(f"  {rows[-1]['rows']}: realism {realism:.4f}, return {study['return_mean']:.1f}", flush=True)
+    realism_of = realism_scorer(config, policy, source, target)
+    returns: list[float] = []  # in the order the search scores its candidates
+
+    def score(candidate) -> float:
+        maps = retable(candidate)
+        realism = float(realism_of(maps))
+        returns.append(evaluate_in_env(CrossDomainTransferWrapper(target, maps), policy, study_episodes, STUDY_SEED)["return_mean"])
+        print(f"  {[candidate.source_to_target_weights[m] for m in motors]}: realism {realism:.4f}, return {returns[-1]:.1f}", flush=True)
+        return realism
+
+    found = search_rows(config.action_prior, motors, reads, score, strategy=strategy)
+    rows = [{"rows": r, "realism": s, "study_return": ret} for r, s, ret in zip(found.rows, found.scores, returns)]
     realism, returns = [r["realism"] for r in rows], [r["study_return"] for r in rows]
-    chosen = int(np.argmin(realism))
-    held = next(i for i, r in enumerate(rows) if not any(w for row in r["rows"] for w in row))
-    out = {"motors": motors, "values": list(BLEND_VALUES), "candidates": rows, "chosen": chosen, "chosen_rows": rows[chosen]["rows"],
+    chosen = found.chosen
+    out = {"motors": motors, "values": list(BLEND_VALUES), "strategy": found.strategy, "candidates": rows, "chosen": chosen, "chosen_rows": rows[chosen]["rows"],
            "spearman_realism_return": spearman(realism, returns), "regret": max(returns) - returns[chosen],
            "best_rows": rows[int(np.argmax(returns))]["rows"],
-           "evaluation": {k: _evaluation(pair_name, config.eval, retable(candidates[i]), policy) for k, i in (("chosen", chosen), ("held", held))}}
+           "evaluation": {"chosen": _evaluation(pair_name, config.eval, retable(found.prior), policy),
+                          "held": _evaluation(pair_name, config.eval, retable(blended(config.action_prior, motors, [[0.0] * reads] * len(motors), reads)),
+                                              policy)}}  # held as a row of zeros, as the search scored it
     print(f"  chosen {out['chosen_rows']}: {np.mean(out['evaluation']['chosen']['returns']):.1f} (held: "
           f"{np.mean(out['evaluation']['held']['returns']):.1f}); Spearman {out['spearman_realism_return']:+.2f}, "
           f"regret {out['regret']:.1f}", flush=True)
@@ -98,6 +103,8 @@ def main() -> None:
     parser.add_argument("folder", nargs="?", help="a 'morphtransfer transfer --seeds' output folder of dcc-table maps")
     parser.add_argument("--handmade", metavar="PAIR", help="instead: the pair's hand-made G0 as the state map")
     parser.add_argument("--study-episodes", type=int, default=2)
+    parser.add_argument("--strategy", choices=BLEND_STRATEGIES, default="auto",
+                        help="every blend, or a beam search (auto: every blend where there are at most BLEND_CANDIDATE_LIMIT)")
     parser.add_argument("--rows", type=json.loads, help="instead of the search: the held motors' rows to evaluate, as JSON")
     parser.add_argument("--out", required=True, help="folder for results.json")
     args = parser.parse_args()
@@ -111,7 +118,7 @@ def main() -> None:
         pair = morphtransfer_envs.get_pair(args.handmade)
         policy = load_policy(pair.source_id)
         retable = lambda prior: handmade_maps(args.handmade, dataclasses.replace(config, action_prior=prior))  # noqa: E731
-        results.update(pair=args.handmade, handmade=search(config, retable, args.handmade, policy, args.study_episodes))
+        results.update(pair=args.handmade, handmade=search(config, retable, args.handmade, policy, args.study_episodes, args.strategy))
     else:
         folder = Path(args.folder)
         summary = json.loads((folder / "results.json").read_text())
@@ -129,7 +136,7 @@ def main() -> None:
                 results["seeds"][seed] = given_rows(maps, args.rows, pair_name, policy)
                 continue
             results["seeds"][seed] = search(maps.config, lambda prior, m=maps: with_action_prior(m, prior), pair_name, policy,
-                                            args.study_episodes)
+                                            args.study_episodes, args.strategy)
         chosen = [float(np.mean(r["evaluation"]["chosen"]["returns"])) for r in results["seeds"].values()]
         held = [float(np.mean(r["evaluation"]["held"]["returns"])) for r in results["seeds"].values()]
         results["over_seeds"] = {"chosen": chosen, "chosen_mean": statistics.mean(chosen), "chosen_std": statistics.pstdev(chosen),

@@ -479,7 +479,8 @@ class ActionPriorConfig:
     ``held_motors`` says what the target motors a given table holds still (a row of zero
     weights, or sign 0) do: ``"hold"`` keeps them at their boxes' centres; ``"blend"``
     drives each, after the fit, by the blend of source motors (weights -1 to 1 in steps of
-    0.5) whose transfer looks most like the source policy's own states
+    0.5; every blend where there are at most 125, else a beam search a motor's row at a time)
+    whose transfer looks most like the source policy's own states
     (:func:`morphtransfer.pairing.search_blends`; no target reward read; needs the source
     policy and a method whose action maps are the table, as ``dcc-table``; it plays no
     part for a method that learns its action maps). ``held_blend`` gives those rows

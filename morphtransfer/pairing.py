@@ -76,7 +76,7 @@ import copy
 import dataclasses
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -660,24 +660,31 @@ def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = N
 
 #: the weights a searched blend row tries for each source motor (:func:`search_blends`)
 BLEND_VALUES = (-1.0, -0.5, 0.0, 0.5, 1.0)
-BLEND_CANDIDATE_LIMIT = 125  #: most blends :func:`search_blends` scores (each a few episodes of realism rollouts)
+#: most blends :func:`search_blends` scores (each a few episodes of realism rollouts) when it scores every blend; where
+#: there are more, a beam search changes a row at a time, each sweep at most BLEND_SWEEP_LIMIT blends
+BLEND_CANDIDATE_LIMIT = 125
+BLEND_SWEEP_LIMIT = 512
+BLEND_BEAM = 3  #: blends the beam search keeps and widens each sweep
+BLEND_SWEEPS = 3  #: most sweeps of the beam search (it stops earlier where a sweep changes no kept blend)
+BLEND_STRATEGIES = ("auto", "exhaustive", "beam")
 
 
 @dataclass
 class BlendSearch:
-    """What :func:`search_blends` tried and kept: for each candidate, the searched motors' rows and its realism."""
+    """What :func:`search_blends` tried and kept: for each candidate scored, the searched motors' rows and its realism."""
 
     motors: list[int]
     rows: list[list[list[float]]]
     scores: list[float]
     chosen: int
     prior: ActionPriorConfig  #: the table with the chosen rows
+    strategy: str = "exhaustive"  #: "exhaustive" (every blend) or "beam" (a beam search from the held table)
 
     def as_dict(self) -> dict[str, Any]:
         """The search, for results files."""
         return {"found_by": "state realism of the transferred policy's rollouts, one candidate blend of the held motors each "
                             "(morphtransfer.pairing.search_blends; no target reward read)",
-                "motors": self.motors, "chosen": self.chosen, "chosen_rows": self.rows[self.chosen],
+                "strategy": self.strategy, "motors": self.motors, "chosen": self.chosen, "chosen_rows": self.rows[self.chosen],
                 "candidates": self.rows, "scores": self.scores, "source_to_target_weights": self.prior.source_to_target_weights}
 
 
@@ -686,17 +693,94 @@ def held_motors(prior: ActionPriorConfig, reads: int) -> list[int]:
     return [i for i, row in enumerate(prior.weights("source_to_target", reads)) if not any(row)]
 
 
+def blend_strategy(motors: Sequence[int], reads: int, values: Sequence[float] = BLEND_VALUES, strategy: str = "auto",
+                   limit: int = BLEND_CANDIDATE_LIMIT, sweep_limit: int = BLEND_SWEEP_LIMIT) -> str:
+    """How :func:`search_blends` searches the rows of ``motors`` over ``reads`` source motors: ``"exhaustive"`` scores all
+    ``len(values) ** (len(motors) * reads)`` blends, ``"beam"`` changes one row at a time (:func:`search_rows`), at most
+    ``BLEND_BEAM * len(motors) * reads * (len(values) - 1 + non-zero values)`` blends a sweep; ``"auto"`` is exhaustive
+    where that is at most ``limit``.
+    Raises ``ValueError`` where there is nothing to search, or more blends than ``limit`` (all) or ``sweep_limit`` (a sweep)."""
+    if strategy not in BLEND_STRATEGIES:
+        raise ValueError(f"blend search strategy {strategy!r} is not one of {BLEND_STRATEGIES}")
+    if not motors:
+        raise ValueError("a blend search needs motors to search: the joint table holds none still (a sign 0, or a row of zero weights)")
+    nonzero = sum(1 for v in values if v)
+    every, sweep = len(values) ** (len(motors) * reads), BLEND_BEAM * len(motors) * reads * (len(values) - 1 + nonzero)
+    if strategy == "auto":
+        strategy = "exhaustive" if every <= limit else "beam"
+    count, most = (every, limit) if strategy == "exhaustive" else (sweep, sweep_limit)
+    if count > most:
+        raise ValueError(f"a blend search of target motors {list(motors)} over {reads} source motors with {len(values)} weights "
+                         f"each is {count} candidates {'in all' if strategy == 'exhaustive' else 'a sweep'}; the limit is {most}")
+    return strategy
+
+
 def blend_candidates(prior: ActionPriorConfig, motors: Sequence[int], reads: int, values: Sequence[float] = BLEND_VALUES,
                      limit: int = BLEND_CANDIDATE_LIMIT) -> list[ActionPriorConfig]:
     """``prior`` with the rows of ``motors`` (target motors) set to every blend of the ``reads`` source motors whose
     weights are in ``values``: ``len(values) ** (len(motors) * reads)`` candidates, at most ``limit``."""
-    count = len(values) ** (len(motors) * reads)
-    if not motors or count > limit:
-        raise ValueError(f"a blend search of target motors {list(motors)} over {reads} source motors with {len(values)} weights "
-                         f"each is {count} candidates; the limit is {limit}" if motors else
-                         "a blend search needs motors to search: the joint table holds none still (a sign 0, or a row of zero weights)")
+    blend_strategy(motors, reads, values, "exhaustive", limit)
     return [blended(prior, motors, [flat[n * reads:(n + 1) * reads] for n in range(len(motors))], reads)
             for flat in itertools.product(values, repeat=len(motors) * reads)]
+
+
+def _row_moves(flat: tuple, n: int, reads: int, values: Sequence[float]) -> list[tuple]:
+    """The blends one step of :func:`search_rows`' beam search may take from ``flat`` (the rows, flattened) by changing row
+    ``n``: ``flat`` itself first, then the row with one weight changed, then every row of a single non-zero weight (a copy,
+    a mirror or a share of one source motor), so that a step can jump to another copy without passing through blends."""
+    row = flat[n * reads:(n + 1) * reads]
+    changed = [row[:k] + (float(v),) + row[k + 1:] for k in range(reads) for v in values if v != row[k]]
+    single = [tuple(float(v) if i == k else 0.0 for i in range(reads)) for k in range(reads) for v in values if v]
+    rows = list(dict.fromkeys([row, *changed, *single]))
+    return [flat[:n * reads] + r + flat[(n + 1) * reads:] for r in rows]
+
+
+def search_rows(prior: ActionPriorConfig, motors: Sequence[int], reads: int, score: Callable[[ActionPriorConfig], float],
+                values: Sequence[float] = BLEND_VALUES, strategy: str = "auto", progress: bool = False) -> BlendSearch:
+    """The rows of ``motors`` that ``score`` (a table -> lower is better) ranks first, searched as :func:`blend_strategy` says.
+
+    The beam search starts from the motors held (every weight 0). Each sweep widens each of the
+    :data:`BLEND_BEAM` lowest-scoring blends found so far by every step of one motor's row (the row with one weight
+    changed to another of ``values``, and every row of one non-zero weight: a copy, a mirror or a share of one source
+    motor), and keeps the lowest again; at most :data:`BLEND_SWEEPS` sweeps, stopping when one changes no kept blend.
+    Several blends are kept because the best may be two steps from the held table with each step alone scoring worse
+    (the swimmer's third joint through the hand-made state map: results/README.md). A blend is scored once;
+    non-finite scores are never kept.
+    """
+    from tqdm.auto import tqdm
+
+    strategy = blend_strategy(motors, reads, values, strategy)
+    tried: dict[tuple, float] = {}
+    bar = tqdm(desc=f"blend search ({strategy})", disable=not progress)
+
+    def scored(flat: tuple) -> float:
+        if flat not in tried:
+            tried[flat] = float(score(blended(prior, motors, [flat[n * reads:(n + 1) * reads] for n in range(len(motors))], reads)))
+            bar.update()
+        return tried[flat] if np.isfinite(tried[flat]) else np.inf  # a blend whose rollouts went non-finite is never kept
+
+    if strategy == "exhaustive":
+        for flat in itertools.product(values, repeat=len(motors) * reads):
+            scored(tuple(float(v) for v in flat))
+    else:
+        beam = [(0.0,) * (len(motors) * reads)]
+        scored(beam[0])
+        for _ in range(BLEND_SWEEPS):
+            for flat in beam:
+                for n in range(len(motors)):
+                    for step in _row_moves(flat, n, reads, values):
+                        scored(step)
+            kept, beam = beam, sorted(tried, key=scored)[:BLEND_BEAM]  # a stable sort: a tie keeps the blend scored first
+            if beam == kept:
+                break
+    bar.close()
+    flats = list(tried)
+    scores = [tried[f] for f in flats]
+    if not np.isfinite(scores).any():
+        raise ValueError(f"search_blends: no candidate's realism score is finite ({scores[:5]}...)")
+    chosen = int(np.argmin(np.where(np.isfinite(scores), scores, np.inf)))
+    rows = [[list(f[n * reads:(n + 1) * reads]) for n in range(len(motors))] for f in flats]
+    return BlendSearch(list(motors), rows, scores, chosen, blended(prior, motors, rows[chosen], reads), strategy)
 
 
 def blended(prior: ActionPriorConfig, motors: Sequence[int], rows: Sequence[Sequence[float]], reads: int) -> ActionPriorConfig:
@@ -728,7 +812,7 @@ def check_held_blend(prior: ActionPriorConfig, reads: int) -> None:
     if prior.held_blend:
         blended(prior, motors, prior.held_blend, reads)
     elif prior.held_motors == "blend":
-        blend_candidates(prior, motors, reads)
+        blend_strategy(motors, reads)
 
 
 def blend_held(maps: Any, policy: Any = None, envs: tuple[Any, Any] | None = None, progress: bool = False) -> tuple[Any, dict[str, Any]]:
@@ -745,20 +829,19 @@ def blend_held(maps: Any, policy: Any = None, envs: tuple[Any, Any] | None = Non
 
 
 def search_blends(maps: Any, policy: Any, source_env: Any, target_env: Any, motors: Sequence[int] | None = None,
-                  values: Sequence[float] = BLEND_VALUES, progress: bool = False) -> tuple[Any, BlendSearch]:
+                  values: Sequence[float] = BLEND_VALUES, strategy: str = "auto", progress: bool = False) -> tuple[Any, BlendSearch]:
     """Drive the motors a joint table holds still by the blend of source motors whose transfer looks most like the
     source policy's own states; no target reward is read.
 
     ``maps``: fitted maps whose action maps are their table (``Method.table_actions``, as
     ``dcc-table``; the state map it trained reads the table's other direction alone, so
-    changing these rows leaves it as fitted). Each candidate of :func:`blend_candidates`
-    (``motors``: default the held ones) is scored by :func:`~morphtransfer.maps.realism_scorer`
-    with the maps' own config (the same episodes for each), and the lowest is kept; the
-    held table itself is among them (every weight 0). Returns the maps with the kept
-    table and the search.
+    changing these rows leaves it as fitted). The rows of ``motors`` (default the held
+    ones) are searched by :func:`search_rows` (every blend, or a beam search where
+    there are more than :data:`BLEND_CANDIDATE_LIMIT`), each blend scored by
+    :func:`~morphtransfer.maps.realism_scorer` with the maps' own config (the same episodes
+    for each); the held table itself is among them (every weight 0). Returns the maps with
+    the kept table and the search.
     """
-    from tqdm.auto import tqdm
-
     from morphtransfer.maps import realism_scorer
 
     if not maps.method.table_actions:
@@ -767,18 +850,13 @@ def search_blends(maps: Any, policy: Any, source_env: Any, target_env: Any, moto
     reads = maps.action_space.shape[0]
     prior = maps.config.action_prior
     motors = held_motors(prior, reads) if motors is None else list(motors)
-    candidates = blend_candidates(prior, motors, reads, values)
-    score = realism_scorer(maps.config, policy, source_env, target_env)
-    scores = [float(score(with_action_prior(maps, c))) for c in tqdm(candidates, desc="blend search", disable=not progress)]
-    finite = np.where(np.isfinite(scores), scores, np.inf)
-    if not np.isfinite(finite).any():
-        raise ValueError(f"search_blends: no candidate's realism score is finite ({scores[:5]}...)")
-    chosen = int(np.argmin(finite))
-    rows = [[c.source_to_target_weights[m] for m in motors] for c in candidates]
-    return with_action_prior(maps, candidates[chosen]), BlendSearch(motors, rows, scores, chosen, candidates[chosen])
+    blend_strategy(motors, reads, values, strategy)  # before the source policy's rollouts
+    realism = realism_scorer(maps.config, policy, source_env, target_env)
+    search = search_rows(prior, motors, reads, lambda table: realism(with_action_prior(maps, table)), values, strategy, progress)
+    return with_action_prior(maps, search.prior), search
 
 
-__all__ = ["BLEND_VALUES", "BlendSearch", "DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
-           "blend_candidates", "blend_held", "blended", "check_held_blend", "derive_action_prior", "discover_action_prior", "held_motors",
+__all__ = ["BLEND_BEAM", "BLEND_CANDIDATE_LIMIT", "BLEND_STRATEGIES", "BLEND_SWEEP_LIMIT", "BLEND_SWEEPS", "BLEND_VALUES", "BlendSearch", "DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
+           "blend_candidates", "blend_held", "blend_strategy", "blended", "check_held_blend", "derive_action_prior", "discover_action_prior", "held_motors",
            "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidate_count", "open_candidates",
-           "search_blends", "with_action_prior"]
+           "search_blends", "search_rows", "with_action_prior"]

@@ -223,7 +223,7 @@ def test_a_blend_search_drives_a_held_motor_as_the_true_map_does(synthetic_data,
     """Known answer: with G the true state map and the table's target motor 0 held, the realism search over that motor's
     blends of the two source motors (weights -1, 0, 1) finds the pair's own copy of source motor 1."""
     from morphtransfer.config import ActionPriorConfig
-    from morphtransfer.pairing import blend_candidates, held_motors, search_blends
+    from morphtransfer.pairing import blend_candidates, blend_strategy, held_motors, search_blends
 
     source, target = synthetic_data
     held = ActionPriorConfig(source_to_target=[1, 0], target_to_source=[1, 0], source_to_target_signs=[0, 1])
@@ -245,8 +245,15 @@ def test_a_blend_search_drives_a_held_motor_as_the_true_map_does(synthetic_data,
     blended = with_action_prior(untrained_maps(config, source, target), found.config.action_prior)  # learned G: one that saves
     loaded = TransferMaps.load(blended.save(tmp_path / "blend.pt"))  # the blend is the saved config's: it loads as it was
     assert np.array_equal(loaded.translate_action(source.obs[:50], a), found.translate_action(source.obs[:50], a))
-    with pytest.raises(ValueError, match="is 3125 candidates; the limit is 125"):
+    # the beam search from the held table, a row at a time, finds the same copy with fewer blends scored
+    _, walk = search_blends(maps, PointMassController(), gym.make(SOURCE_ID), gym.make(TARGET_ID), strategy="beam")
+    assert walk.strategy == "beam" and walk.rows[0] == [[0.0, 0.0]] and walk.rows[walk.chosen] == [[0.0, 1.0]], list(zip(walk.rows, walk.scores))
+    assert len(walk.scores) < 5 ** 2 and len({str(r) for r in walk.rows}) == len(walk.rows)  # each blend scored once
+    with pytest.raises(ValueError, match="is 3125 candidates in all; the limit is 125"):
         blend_candidates(held, [0], 5)
+    assert blend_strategy([0], 5) == "beam" and blend_strategy([0], 2) == "exhaustive"  # 3125 blends in all; 25
+    with pytest.raises(ValueError, match="is 960 candidates a sweep; the limit is 512"):  # 3 kept x 40 source motors x 8 rows
+        blend_strategy([0], 40)
     ecc = untrained_maps(tiny_config(), source, target)
     with pytest.raises(ValueError, match="learns its own action maps"):
         search_blends(ecc, PointMassController(), gym.make(SOURCE_ID), gym.make(TARGET_ID))
