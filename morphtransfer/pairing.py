@@ -720,8 +720,12 @@ def blend_candidates(prior: ActionPriorConfig, motors: Sequence[int], reads: int
     """``prior`` with the rows of ``motors`` (target motors) set to every blend of the ``reads`` source motors whose
     weights are in ``values``: ``len(values) ** (len(motors) * reads)`` candidates, at most ``limit``."""
     blend_strategy(motors, reads, values, "exhaustive", limit)
-    return [blended(prior, motors, [flat[n * reads:(n + 1) * reads] for n in range(len(motors))], reads)
-            for flat in itertools.product(values, repeat=len(motors) * reads)]
+    return [blended(prior, motors, _rows(flat, reads), reads) for flat in itertools.product(values, repeat=len(motors) * reads)]
+
+
+def _rows(flat: Sequence[float], reads: int) -> list[list[float]]:
+    """The searched motors' rows (``reads`` weights each) of a flattened blend."""
+    return [list(flat[i:i + reads]) for i in range(0, len(flat), reads)]
 
 
 def _row_moves(flat: tuple, n: int, reads: int, values: Sequence[float]) -> list[tuple]:
@@ -755,7 +759,7 @@ def search_rows(prior: ActionPriorConfig, motors: Sequence[int], reads: int, sco
 
     def scored(flat: tuple) -> float:
         if flat not in tried:
-            tried[flat] = float(score(blended(prior, motors, [flat[n * reads:(n + 1) * reads] for n in range(len(motors))], reads)))
+            tried[flat] = float(score(blended(prior, motors, _rows(flat, reads), reads)))
             bar.update()
         return tried[flat] if np.isfinite(tried[flat]) else np.inf  # a blend whose rollouts went non-finite is never kept
 
@@ -779,7 +783,7 @@ def search_rows(prior: ActionPriorConfig, motors: Sequence[int], reads: int, sco
     if not np.isfinite(scores).any():
         raise ValueError(f"search_blends: no candidate's realism score is finite ({scores[:5]}...)")
     chosen = int(np.argmin(np.where(np.isfinite(scores), scores, np.inf)))
-    rows = [[list(f[n * reads:(n + 1) * reads]) for n in range(len(motors))] for f in flats]
+    rows = [_rows(f, reads) for f in flats]
     return BlendSearch(list(motors), rows, scores, chosen, blended(prior, motors, rows[chosen], reads), strategy)
 
 
