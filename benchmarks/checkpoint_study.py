@@ -40,7 +40,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from selection_study import spearman  # noqa: E402  (the one rank correlation of the studies)
 
-SCORES = ("realism", "unpaired")
+SCORES = ("realism", "realism-nearest", "unpaired")  #: those a fit recorded are studied
 
 
 def load_seeds(folder: Path) -> list[dict]:
@@ -57,7 +57,7 @@ def load_seeds(folder: Path) -> list[dict]:
                       "oracle": r["oracle_in_source"]["return_mean"], "random": r["random_policy_in_target"]["return_mean"],
                       "steps": [c["step"] for c in checkpoints],
                       "returns": [-c["scores"]["target-return"] for c in checkpoints],
-                      **{name: [c["scores"][name] for c in checkpoints] for name in SCORES}})
+                      **{name: [c["scores"][name] for c in checkpoints] for name in SCORES if name in checkpoints[0]["scores"]}})
     if not seeds:
         raise SystemExit(f"{folder}: no */results.json")
     return seeds

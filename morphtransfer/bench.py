@@ -137,7 +137,7 @@ class Run:
 def _identity(full: TransferConfig) -> dict[str, Any]:
     """The config as it identifies a run: settings that change nothing in it left out, in JSON's types."""
     config = json.loads(json.dumps(to_dict(full), default=str))
-    if not {"realism", "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
+    if not {"realism", "realism-nearest", "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
         config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
     if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
         del config["selection"]["record"]
@@ -779,6 +779,8 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
     """Table I's layout, one table per selection criterion: a row per pair (and sweep value), a column per method."""
     names = {"unpaired": "reward-free selection (held-out cycle terms; no target reward read)",
              "realism": "realism selection (translated states of target rollouts against the source policy's; no target reward read)",
+             "realism-nearest": "nearest-state realism selection (translated states of target rollouts against the source "
+                                "policy's, state by state; no target reward read)",
              "closed-loop": "closed-loop selection (the source inverse model's reading of translated target rollouts against "
                             "the policy's actions; no target reward read)",
              "target-return": "target-return selection (an oracle that reads target rewards, as the paper's numbers)"}

@@ -24,9 +24,9 @@ T = TypeVar("T")
 ADVERSARIAL_LOSSES = ("lsgan", "gan")
 LOSS_REDUCTIONS = ("mean", "sum")
 EFFECT_LOSSES = ("auto", "kl", "l1")
-SELECTION_CRITERIA = ("unpaired", "realism", "closed-loop", "target-return", "last")
+SELECTION_CRITERIA = ("unpaired", "realism", "realism-nearest", "closed-loop", "target-return", "last")
 #: The criteria that run the transferred source policy in the target (they need the policy and the envs).
-ROLLOUT_CRITERIA = ("realism", "closed-loop", "target-return")
+ROLLOUT_CRITERIA = ("realism", "realism-nearest", "closed-loop", "target-return")
 
 
 def from_dict(cls: type[T], data: dict[str, Any], where: str = "") -> T:
@@ -390,7 +390,10 @@ class SelectionConfig:
     its translated states G(y_t) are compared with the source policy's own states in
     the source, :func:`morphtransfer.evaluation.state_realism`; lower is better;
     ``realism_drop`` lists source observation dims left out, such as the agent's
-    coordinates, which drift with the distance travelled); ``"closed-loop"`` (no reward
+    coordinates, which drift with the distance travelled); ``"realism-nearest"`` (the same
+    rollouts compared state by state: the symmetric nearest-neighbour distance,
+    :func:`morphtransfer.evaluation.nearest_state_realism`, which sees how the dims move
+    together and whether the source policy's states are covered); ``"closed-loop"`` (no reward
     used: on the same rollouts, how differently the source's inverse model reads the
     translated transitions T^inv_X(G(y_t), G(y_t+1)) from the actions a_t the policy chose;
     for a method with no inverse models, DCC's, its source forward model's error instead,

@@ -244,19 +244,59 @@ def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | Sequ
     (``std_S <= min_std``, as a contact force that stays 0), whose log-ratio would say
     nothing but dominate. A reward-free score: no reward enters it.
     """
+    t, s, keep = _moving_dims(translated, source, drop, min_std)
+    std_s, std_t = s.std(axis=0), t.std(axis=0)
+    mean_gap = np.abs(t.mean(axis=0) - s.mean(axis=0))[keep] / std_s[keep]
+    spread = np.abs(np.log(np.maximum(std_t[keep], 1e-12) / std_s[keep]))
+    return float(np.mean(mean_gap + spread))
+
+
+def _moving_dims(translated: np.ndarray, source: np.ndarray, drop: slice | Sequence[int] | None, min_std: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Both state sets as float64 ``[steps, dim]`` and the mask of the source dims that move and are not dropped."""
     t, s = np.asarray(translated, dtype=np.float64), np.asarray(source, dtype=np.float64)
     if t.ndim != 2 or s.ndim != 2 or t.shape[1] != s.shape[1]:
         raise ValueError(f"translated and source states must be [steps, dim] of one dim, got {t.shape} and {s.shape}")
     keep = np.ones(s.shape[1], dtype=bool)
     if drop is not None:
         keep[drop if isinstance(drop, slice) else list(drop)] = False
-    std_s, std_t = s.std(axis=0), t.std(axis=0)
-    keep &= std_s > min_std
+    keep &= s.std(axis=0) > min_std
     if not keep.any():
         raise ValueError("no source dimension moves (all have std <= min_std) or all were dropped")
-    mean_gap = np.abs(t.mean(axis=0) - s.mean(axis=0))[keep] / std_s[keep]
-    spread = np.abs(np.log(np.maximum(std_t[keep], 1e-12) / std_s[keep]))
-    return float(np.mean(mean_gap + spread))
+    return t, s, keep
+
+
+def _nearest(a: np.ndarray, b: np.ndarray, chunk: int = 1024) -> np.ndarray:
+    """Each row of ``a``'s Euclidean distance to its nearest row of ``b``."""
+    b2 = (b * b).sum(axis=1)
+    out = [np.sqrt(np.maximum((a[i:i + chunk] ** 2).sum(axis=1, keepdims=True) + b2 - 2.0 * a[i:i + chunk] @ b.T, 0.0).min(axis=1))
+           for i in range(0, len(a), chunk)]
+    return np.concatenate(out)
+
+
+def nearest_state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | Sequence[int] | None = None,
+                          min_std: float = 1e-6, max_points: int = 4000) -> float:
+    """How far translated states lie from the source policy's own, state by state (0: the same set; lower is better).
+
+    The symmetric nearest-neighbour (Chamfer) distance in the source's per-dim std units,
+    per dim: ``(mean_t min_s |t - s| + mean_s min_t |s - t|) / (2 sqrt(dims))``. Unlike
+    :func:`state_realism`'s per-dim moments it sees how the dims move together (a gait whose
+    joints each swing as far as the source's but out of phase is far from it), and the
+    second term asks that the translations cover the source policy's states (a robot
+    holding one of its poses is near some source states, but far from the rest). Dims left
+    out as :func:`state_realism` leaves them out; each set is thinned to at most
+    ``max_points`` states (every k-th, in order) to bound the pairwise distances. No reward
+    enters it.
+    """
+    t, s, keep = _moving_dims(translated, source, drop, min_std)
+    mean_s, std_s = s.mean(axis=0)[keep], s.std(axis=0)[keep]
+    t, s = (t[:, keep] - mean_s) / std_s, (s[:, keep] - mean_s) / std_s
+    t, s = t[::-(-len(t) // max_points)], s[::-(-len(s) // max_points)]  # every k-th state, k = ceil(n / max_points)
+    return float((_nearest(t, s).mean() + _nearest(s, t).mean()) / (2.0 * np.sqrt(t.shape[1])))
+
+
+#: the state-realism criteria (:attr:`~morphtransfer.config.SelectionConfig.criterion`) and the distance each computes
+REALISM_MEASURES: dict[str, Callable[..., float]] = {"realism": state_realism, "realism-nearest": nearest_state_realism}
 
 
 class CentreActions:

@@ -549,7 +549,7 @@ def fit_members(
         if policy is None:
             raise ValueError(f"selection criterion {rollout_criteria[0]!r} needs fit(policy=...)")
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
-        source_env = src.make_env("source") if "realism" in rollout_criteria else None
+        source_env = src.make_env("source") if {"realism", "realism-nearest"} & set(rollout_criteria) else None
     # a table's held motors blended after the fit (action_prior.held_blend, or held_motors: blend's search)
     prior0 = base.action_prior
     blending = bool(prior0.held_blend or prior0.held_motors == "blend") and get_method(base.method).table_actions
@@ -666,8 +666,8 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
     """The selection scores that run the transferred ``policy`` in the target, lower is better.
 
     ``"target-return"``: the negated mean return (an oracle: reads target rewards);
-    ``"realism"``: :func:`~morphtransfer.evaluation.state_realism` of the translated states
-    against the source policy's own (no reward read); ``"closed-loop"``: the closed-loop
+    ``"realism"`` / ``"realism-nearest"``: :func:`realism_scorer`'s distance of the translated states
+    from the source policy's own (no reward read); ``"closed-loop"``: the closed-loop
     effect error on the same episodes (no reward read). All use episodes the evaluation never does.
     """
     from morphtransfer.evaluation import evaluate_transfer
@@ -685,13 +685,10 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
                                       num_envs=num_envs, make_env=make_env)["return_mean"]
 
         scorers["target-return"] = negated_return
-    if "realism" in criteria:
-        realism_of = realism_scorer(config, policy, source_env, target_env)
-
-        def realism(k: int, member: TransferModel) -> float:
-            return realism_of(maps_of(k, member))
-
-        scorers["realism"] = realism
+    for name in ("realism", "realism-nearest"):
+        if name in criteria:
+            realism_of = realism_scorer(config, policy, source_env, target_env, name)
+            scorers[name] = lambda k, member, realism_of=realism_of: realism_of(maps_of(k, member))
     if "closed-loop" in criteria:
         from morphtransfer.pairing import closed_loop_effect_error
 
@@ -707,24 +704,30 @@ def rollout_seed_of(config: TransferConfig) -> int:
     return config.eval.seed + 7919
 
 
-def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, target_env: gym.Env) -> Callable[[Any], float]:
+def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, target_env: gym.Env,
+                   criterion: str = "realism") -> Callable[[Any], float]:
     """``maps -> score``: the state realism of ``maps``' translated states (lower is better; no reward is read).
 
     The source policy runs once in ``source_env`` for its own states, then through each
     scored maps in ``target_env`` (:class:`~morphtransfer.wrapper.CrossDomainTransferWrapper`),
     ``config.selection.realism_episodes`` episodes from the same seeds, so that scores of
-    different maps compare; ``selection.realism_drop`` is left out
-    (:func:`~morphtransfer.evaluation.state_realism`).
+    different maps compare; ``selection.realism_drop`` is left out. ``criterion`` names the
+    distance (:data:`~morphtransfer.evaluation.REALISM_MEASURES`): ``"realism"``, per-dim
+    moments (:func:`~morphtransfer.evaluation.state_realism`), or ``"realism-nearest"``,
+    state by state (:func:`~morphtransfer.evaluation.nearest_state_realism`).
     """
-    from morphtransfer.evaluation import state_realism, visited_states
+    from morphtransfer.evaluation import REALISM_MEASURES, visited_states
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
+    if criterion not in REALISM_MEASURES:
+        raise ValueError(f"realism criterion {criterion!r} is not one of {sorted(REALISM_MEASURES)}")
+    measure = REALISM_MEASURES[criterion]
     sel, seed = config.selection, rollout_seed_of(config)
     source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=seed)  # once: what translations should look like
 
     def score(maps: Any) -> float:
         translated = visited_states(CrossDomainTransferWrapper(target_env, maps), policy, episodes=sel.realism_episodes, seed=seed)
-        return state_realism(translated, source_states, drop=sel.realism_drop or None)
+        return measure(translated, source_states, drop=sel.realism_drop or None)
 
     return score
 

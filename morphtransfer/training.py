@@ -267,7 +267,7 @@ def selection_summary(criterion: str, best: Mapping[str, Any], seed: int) -> dic
         return out
     if criterion == "target-return":
         out["best_target_return"] = -best["score"]  # scores are negated returns
-    elif criterion == "realism":
+    elif criterion in ("realism", "realism-nearest"):
         out["best_realism"] = best["score"]
     return out
 
@@ -291,7 +291,7 @@ def fit_maps(
         configs: the members' configurations; they differ in ``seed`` alone.
         sources, targets: each member's training data of each domain.
         source_holdouts, target_holdouts: each member's held-out data for the unpaired criterion.
-        scorers: the rollout criteria (``"realism"``, ``"closed-loop"``, ``"target-return"``) that
+        scorers: the rollout criteria (``"realism"``, ``"realism-nearest"``, ``"closed-loop"``, ``"target-return"``) that
             ``selection.criterion`` or ``selection.record`` name, each ``(member, one-member
             model) -> score``, lower is better (``"target-return"``: the negated mean
             return of the transferred policy, an oracle that reads rewards).
@@ -309,7 +309,7 @@ def fit_maps(
     # Choice fields were checked when the config was built (morphtransfer.config); these depend on the call.
     scorers = dict(scorers or {})
     needs = {"target-return": "a source policy and the target env", "realism": "a source policy and both envs",
-             "closed-loop": "a source policy and the target env"}
+             "realism-nearest": "a source policy and both envs", "closed-loop": "a source policy and the target env"}
     for name in selection.scored:
         if name in needs and name not in scorers:
             raise ValueError(f"selection criterion {name!r} needs {needs[name]}")

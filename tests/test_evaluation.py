@@ -83,9 +83,34 @@ def test_state_realism_by_hand():
         state_realism(source[:, :2], source)
 
 
-def test_state_realism_ranks_the_true_maps_far_above_wrong_ones():
+def test_nearest_state_realism_by_hand():
+    from morphtransfer.evaluation import nearest_state_realism
+
+    source = np.array([[0.0, 5.0, 0.0], [2.0, 5.0, 2.0]])  # dims 0 and 2: mean 1 std 1, in their units -1 and +1; dim 1 constant
+    assert nearest_state_realism(source, source) == pytest.approx(0.0)
+    # one pose of the source's, held: its own state is 0 away, the other source state 2 * sqrt(2) (units) away
+    held = source[:1].repeat(3, axis=0)
+    assert nearest_state_realism(held, source) == pytest.approx((0.0 + (0.0 + 2 * np.sqrt(2)) / 2) / (2 * np.sqrt(2)))
+    # the same marginals with the dims moving against each other: per-dim moments cannot tell, states can
+    against = np.array([[0.0, 5.0, 2.0], [2.0, 5.0, 0.0]])
+    from morphtransfer.evaluation import state_realism
+
+    assert state_realism(against, source) == pytest.approx(0.0)
+    assert nearest_state_realism(against, source) == pytest.approx((2.0 + 2.0) / (2 * np.sqrt(2)))  # each state 2 units from both
+    assert nearest_state_realism(against, source, drop=[2]) == pytest.approx(0.0)  # dim 0 alone: the same set
+    thinned = nearest_state_realism(np.tile(source, (10, 1)), source, max_points=4)  # every 5th of 20 states: both kept
+    assert thinned == pytest.approx(0.0)
+    with pytest.raises(ValueError, match="one dim"):
+        nearest_state_realism(source[:, :2], source)
+
+
+@pytest.mark.parametrize("measure", ["state_realism", "nearest_state_realism"])
+def test_state_realism_ranks_the_true_maps_far_above_wrong_ones(measure):
     """On the synthetic pair: G* gives translated states the source policy's own; a swapped or mirrored G does not."""
-    from morphtransfer.evaluation import state_realism, visited_states
+    from morphtransfer import evaluation
+    from morphtransfer.evaluation import visited_states
+
+    state_realism = getattr(evaluation, measure)
 
     source, lin = gym.make(SOURCE_ID), find_linear_env(gym.make(TARGET_ID))
     both = (spaces(SOURCE_ID), spaces(TARGET_ID))
@@ -139,13 +164,13 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
         fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.record=[target-return]"), progress=False)
     policy = PointMassController()
     plain_maps, plain = fit(SOURCE_ID, TARGET_ID, config=tiny_config(), progress=False)
-    config = tiny_config("selection.record=[realism,closed-loop,target-return]", "selection.realism_episodes=1",
+    config = tiny_config("selection.record=[realism,realism-nearest,closed-loop,target-return]", "selection.realism_episodes=1",
                          "selection.target_return_episodes=1")
     maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=policy, progress=False)
     checkpoints = [h for h in report.history if "selection_score" in h]
     assert len(checkpoints) >= 2
     for h in checkpoints:
-        assert set(h["scores"]) == {"unpaired", "realism", "closed-loop", "target-return"}
+        assert set(h["scores"]) == {"unpaired", "realism", "realism-nearest", "closed-loop", "target-return"}
         assert h["scores"]["unpaired"] == h["selection_score"]
     # the rollouts read nothing the training draws from: the fit, its scores and its choice are the plain one's
     assert [h["selection_score"] for h in checkpoints] == [h["selection_score"] for h in plain.history if "selection_score" in h]
@@ -160,6 +185,12 @@ def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
     again = closed_loop_effect_error(maps, gym.make(TARGET_ID), policy, episodes=1, seed=config.eval.seed + 7919)
     assert chosen["scores"]["closed-loop"] == pytest.approx(again, rel=1e-5)
     assert len({h["scores"]["realism"] for h in checkpoints}) > 1  # scored afresh each time
+    from morphtransfer.evaluation import nearest_state_realism, visited_states
+
+    own = visited_states(gym.make(SOURCE_ID), policy, episodes=1, seed=config.eval.seed + 7919)
+    again = nearest_state_realism(visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=1,
+                                                 seed=config.eval.seed + 7919), own)
+    assert chosen["scores"]["realism-nearest"] == pytest.approx(again, rel=1e-5)  # the state-by-state distance of the same rollouts
 
     # one fit answers for every criterion it records: the checkpoint a recorded criterion would have chosen
     # (recorded_choice) is the one a fit choosing by it chooses, to the bit, where scoring draws no training noise
