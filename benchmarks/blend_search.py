@@ -71,10 +71,9 @@ def search(config, retable, pair_name: str, policy, study_episodes: int, strateg
 
     found = search_rows(config.action_prior, motors, reads, score, strategy=strategy)
     rows = [{"rows": r, "realism": s, "study_return": ret} for r, s, ret in zip(found.rows, found.scores, returns)]
-    realism, returns = [r["realism"] for r in rows], [r["study_return"] for r in rows]
     chosen = found.chosen
     out = {"motors": motors, "values": list(BLEND_VALUES), "strategy": found.strategy, "candidates": rows, "chosen": chosen, "chosen_rows": rows[chosen]["rows"],
-           "spearman_realism_return": spearman(realism, returns), "regret": max(returns) - returns[chosen],
+           "spearman_realism_return": spearman(found.scores, returns), "regret": max(returns) - returns[chosen],
            "best_rows": rows[int(np.argmax(returns))]["rows"],
            "evaluation": {"chosen": _evaluation(pair_name, config.eval, retable(found.prior), policy),
                           "held": _evaluation(pair_name, config.eval, retable(blended(config.action_prior, motors, [[0.0] * reads] * len(motors), reads)),
