@@ -487,8 +487,9 @@ class ActionPriorConfig:
     (:func:`morphtransfer.pairing.search_blends`; no target reward read; needs the source
     policy and a method whose action maps are the table, as ``dcc-table``; it plays no
     part for a method that learns its action maps). ``held_blend`` gives those rows
-    instead, one per held motor in order (a weight per source motor): the fit and its
-    checkpoint selection hold the motors, and the maps then drive them so (the swimmer's
+    instead, one per held motor in order (a weight per source motor): the fit, its
+    checkpoint selection and an ``ensemble.pick`` hold the motors, and the maps then drive
+    them so (the swimmer's
     third joint, whose blend realism ranks first through the hand-made state map, while
     through a learned one it does not: results/README.md).
     Empty lists: no prior; a method that needs one then derives it from the robots'

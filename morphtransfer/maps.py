@@ -478,8 +478,10 @@ def fit_seeds(
         pick_envs = (first["source"].make_env("source"), first["target"].make_env("target"))  # made now: data alone fails here
     # every member of every ensemble in one batched fit; a member is a single fit of its own seed (distinct for distinct run seeds)
     member_configs = [c for s in seeds for c in ensemble_member_configs(dataclasses.replace(base, seed=s))]
+    # a table's held motors are blended after the pick, as after the checkpoint selection: both choose under the held table
+    blend = pick_envs is not None and _blends_held_motors(base)
     fitted = fit_members(_repeat_each(source, "source", len(seeds), k), _repeat_each(target, "target", len(seeds), k),
-                         member_configs, policy=policy, progress=progress, device=device)
+                         member_configs, policy=policy, progress=progress, device=device, blend_held_motors=not blend)
     # the run seeds' configs differ in their seed alone, so one scorer (and one rollout of the source policy) serves all
     score = realism_scorer(base, policy, *pick_envs) if pick_envs is not None else None
     out = []
@@ -490,8 +492,23 @@ def fit_seeds(
         ensemble = EnsembleMaps([m for m, _ in group], dataclasses.replace(base, seed=s))
         if score is not None:
             ensemble = _pick_member(ensemble, score)
+        if blend:
+            from morphtransfer.pairing import blend_held
+
+            members = []
+            for m, r in group:
+                blended, r.action_prior["blend"] = blend_held(m, policy, pick_envs, progress)
+                members.append(blended)
+            ensemble = EnsembleMaps(members, ensemble.config, ensemble.combine, ensemble.selection, ensemble.chosen)
         out.append((ensemble, report))
     return out
+
+
+def _blends_held_motors(config: TransferConfig) -> bool:
+    """Whether a fit with ``config`` drives its table's held motors by a blend after the fit (``action_prior.held_blend``,
+    or ``held_motors: blend``'s search; only where the action maps are the table)."""
+    prior = config.action_prior
+    return bool(prior.held_blend or prior.held_motors == "blend") and get_method(config.method).table_actions
 
 
 def _repeat_each(domain: DomainLike | Sequence[DomainLike], role: str, seeds: int, times: int) -> DomainLike | Sequence[DomainLike]:
@@ -516,6 +533,7 @@ def fit_members(
     init: TransferMaps | None = None,
     progress: bool = True,
     device: str = "cpu",
+    blend_held_motors: bool = True,
 ) -> list[tuple[TransferMaps, FitReport]]:
     """Members of one batched fit that differ in their seed and their action prior, and in nothing else.
 
@@ -524,6 +542,8 @@ def fit_members(
     initialisation and sampling, so that the pairing is all that differs). A member
     without an ``action_prior`` whose method needs one gets the pairing derived from
     the robots' MuJoCo models. Returns one ``(TransferMaps, FitReport)`` per config.
+    ``blend_held_motors=False`` leaves the held motors of a table that asks for a blend held
+    (checked all the same), for a caller that blends them after choices of its own.
     """
     configs = list(configs)
     if not configs:
@@ -552,7 +572,7 @@ def fit_members(
         source_env = src.make_env("source") if {"realism", "realism-nearest"} & set(rollout_criteria) else None
     # a table's held motors blended after the fit (action_prior.held_blend, or held_motors: blend's search)
     prior0 = base.action_prior
-    blending = bool(prior0.held_blend or prior0.held_motors == "blend") and get_method(base.method).table_actions
+    blending = _blends_held_motors(base)
     blend_envs = None
     if blending:
         from morphtransfer.pairing import check_held_blend
@@ -561,7 +581,7 @@ def fit_members(
             raise ValueError("action_prior.held_motors='blend' runs the source policy through each blend; give fit(policy=...)")
         for c in configs:  # a table with nothing to blend, rows that do not fit it, or too many blends fail before any data
             check_held_blend(c.action_prior, src.action_space.shape[0])
-        if prior0.held_motors == "blend":
+        if prior0.held_motors == "blend" and blend_held_motors:
             blend_envs = (src.make_env("source"), tgt.make_env("target"))  # made now: data alone fails before any collection
     spaces = ((src.observation_space, src.action_space), (tgt.observation_space, tgt.action_space))
     if init is not None:
@@ -625,7 +645,7 @@ def fit_members(
 
             maps, report.rounds = refine(maps, sources[k], targets[k], data[k][0], data[k][1], policy, configs[k], progress)
             maps.selection = dict(report.rounds[-1]["selection"])
-        if blending:
+        if blending and blend_held_motors:
             from morphtransfer.pairing import blend_held
 
             maps, report.action_prior["blend"] = blend_held(maps, policy, blend_envs, progress)

@@ -303,3 +303,23 @@ def test_held_blend_rows_drive_the_held_motors_after_a_fit_that_holds_them(synth
             progress=False)
     with pytest.raises(ValueError, match="held_blend gives the held motors' rows and held_motors='blend'"):
         ActionPriorConfig(source_to_target=[1, 0], target_to_source=[1, 0], held_motors="blend", held_blend=[[1.0, 0.0]])
+
+
+def test_an_ensemble_pick_chooses_under_the_held_table_and_then_blends_every_member(synthetic_data):
+    """held_blend with ensemble.pick: realism scores the members with their motors held, as the checkpoints were
+    scored, and the rows drive them after the pick."""
+    from morphtransfer.config import ActionPriorConfig
+
+    source, target = synthetic_data
+    held = ActionPriorConfig(source_to_target=[1, 0], target_to_source=[1, 0], source_to_target_signs=[0, 1])
+    config = dataclasses.replace(tiny_config("method=dcc-table", "ensemble.members=2", "ensemble.pick=realism",
+                                             "selection.realism_episodes=1"), action_prior=held)
+    plain, _ = fit(SOURCE_ID, TARGET_ID, config=config, policy=PointMassController(), progress=False)  # the pick runs the envs
+    given = dataclasses.replace(config, action_prior=dataclasses.replace(held, held_blend=[[0.0, -1.0]]))
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=given, policy=PointMassController(), progress=False)
+    assert maps.selection["ensemble"]["pick"] == plain.selection["ensemble"]["pick"] and maps.chosen == plain.chosen
+    assert all(m.config.action_prior.source_to_target_weights == [[0.0, -1.0], [1.0, 0.0]] for m in maps.members)
+    assert all(r.action_prior["blend"]["chosen_rows"] == [[0.0, -1.0]] for r in report.members)
+    a = np.random.default_rng(0).uniform(-1, 1, size=(20, 2)).astype(np.float32)
+    scale = gym.make(TARGET_ID).action_space.high
+    assert np.allclose(maps.translate_action(source.obs[:20], a), np.stack([-a[:, 1] * scale[0], a[:, 0] * scale[1]], axis=1), atol=1e-5)
