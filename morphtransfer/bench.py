@@ -61,7 +61,16 @@ from tqdm.auto import tqdm
 if TYPE_CHECKING:
     from morphtransfer.domains import Domain
 
-from morphtransfer.config import SELECTION_CRITERIA, DataConfig, EvalConfig, TransferConfig, dataset_seeds, load_transfer_config, to_dict
+from morphtransfer.config import (
+    REALISM_CRITERIA,
+    SELECTION_CRITERIA,
+    DataConfig,
+    EvalConfig,
+    TransferConfig,
+    dataset_seeds,
+    load_transfer_config,
+    to_dict,
+)
 from morphtransfer.data import machine, strict_json
 
 #: The paper's Table I (5 seeds x 10 episodes, mean +- std, target-return selection), for the ratio column.
@@ -137,7 +146,7 @@ class Run:
 def _identity(full: TransferConfig) -> dict[str, Any]:
     """The config as it identifies a run: settings that change nothing in it left out, in JSON's types."""
     config = json.loads(json.dumps(to_dict(full), default=str))
-    if not {"realism", "realism-nearest", "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
+    if not {*REALISM_CRITERIA, "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
         config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
     if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
         del config["selection"]["record"]

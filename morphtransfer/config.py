@@ -27,6 +27,8 @@ EFFECT_LOSSES = ("auto", "kl", "l1")
 SELECTION_CRITERIA = ("unpaired", "realism", "realism-nearest", "closed-loop", "target-return", "last")
 #: The criteria that run the transferred source policy in the target (they need the policy and the envs).
 ROLLOUT_CRITERIA = ("realism", "realism-nearest", "closed-loop", "target-return")
+#: Those of them that compare the translated states with the source policy's own (they need the source env too).
+REALISM_CRITERIA = ("realism", "realism-nearest")
 
 
 def from_dict(cls: type[T], data: dict[str, Any], where: str = "") -> T:

@@ -28,6 +28,7 @@ import numpy as np
 import torch
 
 from morphtransfer.config import (
+    REALISM_CRITERIA,
     ROLLOUT_CRITERIA,
     ActionPriorConfig,
     EnsembleConfig,
@@ -569,7 +570,7 @@ def fit_members(
         if policy is None:
             raise ValueError(f"selection criterion {rollout_criteria[0]!r} needs fit(policy=...)")
         scoring_env = tgt.make_env("target")  # made now: a target of data alone fails before any collection
-        source_env = src.make_env("source") if {"realism", "realism-nearest"} & set(rollout_criteria) else None
+        source_env = src.make_env("source") if set(REALISM_CRITERIA) & set(rollout_criteria) else None
     # a table's held motors blended after the fit (action_prior.held_blend, or held_motors: blend's search)
     prior0 = base.action_prior
     blending = _blends_held_motors(base)
@@ -705,7 +706,7 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
                                       num_envs=num_envs, make_env=make_env)["return_mean"]
 
         scorers["target-return"] = negated_return
-    for name in ("realism", "realism-nearest"):
+    for name in REALISM_CRITERIA:
         if name in criteria:
             realism_of = realism_scorer(config, policy, source_env, target_env, name)
             scorers[name] = lambda k, member, realism_of=realism_of: realism_of(maps_of(k, member))

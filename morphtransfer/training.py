@@ -26,7 +26,7 @@ import torch
 from tqdm.auto import tqdm
 
 from morphtransfer import losses
-from morphtransfer.config import InverseDynamicsConfig, TransferConfig
+from morphtransfer.config import REALISM_CRITERIA, InverseDynamicsConfig, TransferConfig
 from morphtransfer.data import DatasetError, Normalizer, Transitions
 from morphtransfer.methods import LOSS_TERMS, NOISE, Batch, LossOptions, Method, TransferModel, discriminators_loss, weighted_loss
 from morphtransfer.nets import ForwardModel, InverseDynamics, MemberLinear
@@ -267,7 +267,7 @@ def selection_summary(criterion: str, best: Mapping[str, Any], seed: int) -> dic
         return out
     if criterion == "target-return":
         out["best_target_return"] = -best["score"]  # scores are negated returns
-    elif criterion in ("realism", "realism-nearest"):
+    elif criterion in REALISM_CRITERIA:
         out["best_realism"] = best["score"]
     return out
 
