@@ -322,9 +322,9 @@ def handmade_maps(pair_name: str, config: TransferConfig):
     state = np.asarray(pair.handmade_state_index)
     reads = source.action_space.shape[0]
     if prior.held_blend:  # the held motors driven as the config's rows say, as a fit's maps are after it
-        from morphtransfer.pairing import blended, held_motors
+        from morphtransfer.pairing import given_blend
 
-        prior = blended(prior, held_motors(prior, reads), prior.held_blend, reads)
+        prior = given_blend(prior, reads)
     weights = torch.as_tensor(prior.weights("source_to_target", reads), dtype=torch.float32)[None]
     boxes = [SimpleNamespace(low=torch.as_tensor(env.action_space.low), high=torch.as_tensor(env.action_space.high))
              for env in (source, target)]

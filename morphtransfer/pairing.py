@@ -809,14 +809,18 @@ def with_action_prior(maps: Any, prior: ActionPriorConfig) -> Any:
                         maps.selection, (maps.source_name, maps.target_name))
 
 
+def given_blend(prior: ActionPriorConfig, reads: int) -> ActionPriorConfig:
+    """``prior`` with its held motors driven by its ``held_blend`` rows (``ValueError`` where they do not fit them)."""
+    return blended(prior, held_motors(prior, reads), prior.held_blend, reads)
+
+
 def check_held_blend(prior: ActionPriorConfig, reads: int) -> None:
     """Raise ``ValueError`` where ``prior``'s held motors cannot be blended as it asks (``held_blend`` rows that do not fit
     them, or a ``held_motors: blend`` search with nothing held or too many blends)."""
-    motors = held_motors(prior, reads)
     if prior.held_blend:
-        blended(prior, motors, prior.held_blend, reads)
+        given_blend(prior, reads)
     elif prior.held_motors == "blend":
-        blend_strategy(motors, reads)
+        blend_strategy(held_motors(prior, reads), reads)
 
 
 def blend_held(maps: Any, policy: Any = None, envs: tuple[Any, Any] | None = None, progress: bool = False) -> tuple[Any, dict[str, Any]]:
@@ -824,10 +828,9 @@ def blend_held(maps: Any, policy: Any = None, envs: tuple[Any, Any] | None = Non
     :func:`search_blends` finds (``policy`` and ``envs``, the source and target envs, needed then); and the record of it."""
     prior, reads = maps.config.action_prior, maps.action_space.shape[0]
     if prior.held_blend:
-        motors = held_motors(prior, reads)
-        return with_action_prior(maps, blended(prior, motors, prior.held_blend, reads)), {
+        return with_action_prior(maps, given_blend(prior, reads)), {
             "found_by": "given in the config (action_prior.held_blend), applied after the fit and its checkpoint selection",
-            "motors": motors, "chosen_rows": prior.held_blend}
+            "motors": held_motors(prior, reads), "chosen_rows": prior.held_blend}
     found, search = search_blends(maps, policy, *envs, progress=progress)
     return found, search.as_dict()
 
@@ -861,6 +864,6 @@ def search_blends(maps: Any, policy: Any, source_env: Any, target_env: Any, moto
 
 
 __all__ = ["BLEND_BEAM", "BLEND_CANDIDATE_LIMIT", "BLEND_STRATEGIES", "BLEND_SWEEP_LIMIT", "BLEND_SWEEPS", "BLEND_VALUES", "BlendSearch", "DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
-           "blend_candidates", "blend_held", "blend_strategy", "blended", "check_held_blend", "derive_action_prior", "discover_action_prior", "held_motors",
+           "blend_candidates", "blend_held", "blend_strategy", "blended", "check_held_blend", "derive_action_prior", "discover_action_prior", "given_blend", "held_motors",
            "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidate_count", "open_candidates",
            "search_blends", "search_rows", "with_action_prior"]
