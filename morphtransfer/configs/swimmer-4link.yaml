@@ -30,8 +30,11 @@ action_prior:
 # datasets alone needs the lists: `morphtransfer pairing swimmer-4link` prints them.
 shared_state:
   derive: root
-# State realism chooses the checkpoint; it leaves out the torso's x and y (observation dims
-# 0, 1), which drift with the distance travelled and which the source policy does not see.
+# State realism by nearest neighbours chooses the checkpoint, over 10 episodes of the
+# transferred policy; it leaves out the torso's x and y (observation dims 0, 1), which drift
+# with the distance travelled and which the source policy does not see. It ranked the
+# swimmer's checkpoints better than the moment-matching realism (results/README.md).
 selection:
-  criterion: realism
+  criterion: realism-nearest
+  realism_episodes: 10
   realism_drop: [0, 1]
