@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
+import hashlib
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -706,10 +707,20 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
                                       num_envs=num_envs, make_env=make_env)["return_mean"]
 
         scorers["target-return"] = negated_return
-    for name in REALISM_CRITERIA:
-        if name in criteria:
-            realism_of = realism_scorer(config, policy, source_env, target_env, name)
-            scorers[name] = lambda k, member, realism_of=realism_of: realism_of(maps_of(k, member))
+    realism_names = [name for name in REALISM_CRITERIA if name in criteria]
+    if realism_names:
+        realism_of = _realism_scores(config, policy, source_env, target_env, realism_names)
+        last: dict[str, Any] = {}  # the scores of the last maps scored: the realism criteria share one rollout per checkpoint
+
+        def realism(name: str) -> Callable[[int, TransferModel], float]:
+            def score(k: int, member: TransferModel) -> float:
+                key = (k, _parameters_digest(member))
+                if last.get("key") != key:
+                    last.update(key=key, scores=realism_of(maps_of(k, member)))
+                return last["scores"][name]
+            return score
+
+        scorers.update({name: realism(name) for name in realism_names})
     if "closed-loop" in criteria:
         from morphtransfer.pairing import closed_loop_effect_error
 
@@ -737,20 +748,36 @@ def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, tar
     moments (:func:`~morphtransfer.evaluation.state_realism`), or ``"realism-nearest"``,
     state by state (:func:`~morphtransfer.evaluation.nearest_state_realism`).
     """
+    scores_of = _realism_scores(config, policy, source_env, target_env, [criterion])
+    return lambda maps: scores_of(maps)[criterion]
+
+
+def _realism_scores(config: TransferConfig, policy: Any, source_env: gym.Env, target_env: gym.Env,
+                    criteria: Sequence[str]) -> Callable[[Any], dict[str, float]]:
+    """``maps -> {criterion: score}``: :func:`realism_scorer` for several distances, from one rollout of each maps."""
     from morphtransfer.evaluation import REALISM_MEASURES, visited_states
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
-    if criterion not in REALISM_MEASURES:
-        raise ValueError(f"realism criterion {criterion!r} is not one of {sorted(REALISM_MEASURES)}")
-    measure = REALISM_MEASURES[criterion]
+    for criterion in criteria:
+        if criterion not in REALISM_MEASURES:
+            raise ValueError(f"realism criterion {criterion!r} is not one of {sorted(REALISM_MEASURES)}")
     sel, seed = config.selection, rollout_seed_of(config)
     source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=seed)  # once: what translations should look like
 
-    def score(maps: Any) -> float:
+    def scores(maps: Any) -> dict[str, float]:
         translated = visited_states(CrossDomainTransferWrapper(target_env, maps), policy, episodes=sel.realism_episodes, seed=seed)
-        return measure(translated, source_states, drop=sel.realism_drop or None)
+        return {c: REALISM_MEASURES[c](translated, source_states, drop=sel.realism_drop or None) for c in criteria}
 
-    return score
+    return scores
+
+
+def _parameters_digest(module: torch.nn.Module) -> bytes:
+    """A digest of every tensor of ``module``'s state: equal digests, equal maps (rollouts of them are deterministic)."""
+    digest = hashlib.blake2b(digest_size=16)
+    for name, tensor in module.state_dict().items():
+        digest.update(name.encode())
+        digest.update(tensor.detach().cpu().reshape(-1).contiguous().view(torch.uint8).numpy().tobytes())
+    return digest.digest()
 
 
 def pick_by_realism(ensemble: EnsembleMaps, policy: Any, source_env: gym.Env, target_env: gym.Env) -> EnsembleMaps:

@@ -149,6 +149,22 @@ def test_realism_selection_keeps_the_checkpoint_with_the_most_realistic_rollouts
     assert again == pytest.approx(selection["best_realism"], rel=1e-5)
 
 
+def test_realism_criteria_share_one_rollout_per_checkpoint(monkeypatch):
+    """realism and realism-nearest scored together roll the transferred policy out once per checkpoint, not once each."""
+    from morphtransfer import evaluation
+    from morphtransfer.maps import fit
+
+    rollouts = []
+    visited = evaluation.visited_states
+    monkeypatch.setattr(evaluation, "visited_states", lambda env, *a, **kw: rollouts.append(env) or visited(env, *a, **kw))
+    config = tiny_config("selection.criterion=realism", "selection.record=[realism-nearest]", "selection.realism_episodes=1")
+    _, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=PointMassController(), progress=False)
+    checkpoints = [h for h in report.history if "selection_score" in h]
+    assert len(checkpoints) >= 2 and len(rollouts) == 1 + len(checkpoints)  # the source policy's own states, then one a checkpoint
+    for name in ("realism", "realism-nearest"):  # each checkpoint scored from its own rollout, none from the last one's
+        assert len({h["scores"][name] for h in checkpoints}) == len(checkpoints)
+
+
 def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
     """selection.record: the other criteria are scored beside the one that chooses, into the history alone."""
     from morphtransfer.maps import fit
