@@ -4,9 +4,10 @@ pair: swimmer-4link
 # dcc-table (DCC's state map, the table below kept as the action maps), with the head's
 # entries shared, the new third joint held during the fit and blended from the other two
 # after it, is this pair's best reward-free recipe measured at full scale, the checkpoint
-# chosen by state realism: seeds 0-4, 233.1 / 295.5 / 265.8 / 279.4 / 274.8, 269.7 +- 20.7
-# (77% of the oracle 350.6; with the joint held throughout 235.7 +- 15.6; results/README.md,
-# "A blend for the third joint"), against 42.7 +- 62.7 for the public code's ECC recipe
+# chosen by nearest-state realism: seeds 0-4, 253.8 / 295.5 / 274.4 / 291.4 / 267.6,
+# 276.5 +- 15.4 (79% of the oracle 350.6; by the moment-matching realism 269.7 +- 20.7; with
+# the joint held throughout 235.7 +- 15.6; results/README.md, "Which checkpoint, scored
+# better"), against 42.7 +- 62.7 for the public code's ECC recipe
 # (results/bench/table1/, which keeps the settings below as they were: every entry learned,
 # joint 3 copying joint 1).
 method: dcc-table
