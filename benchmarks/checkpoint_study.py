@@ -12,6 +12,10 @@ else) recorded at every checkpoint beside it. For each score it reports:
   score should mean a higher return: the wanted sign is negative);
 - per seed, the recorded return of the checkpoint the score picks against the best
   checkpoint's (the regret of choosing by it);
+- per seed, the share of the pairs of checkpoints whose recorded returns differ by more
+  than ``--margin`` of the random-to-oracle gap (default 5%) that the score orders the
+  right way (concordance; 0.5 is chance): whether a weak Spearman is the score missing
+  what moves the return, or only its order among checkpoints that return alike;
 - over seeds (seeds as an ensemble): the seed whose chosen checkpoint has the lowest
   score, and its evaluated return (10 episodes) against the seeds' mean and best.
 
@@ -97,10 +101,23 @@ def by_pair(seeds: list[dict]) -> list[list[dict]]:
     return [[s for s in seeds if s["pair"] == pair] for pair in sorted({s["pair"] for s in seeds})]
 
 
-def study(seeds: list[dict], groups: int = 0) -> dict:
+def concordance(scores: list[float], returns: list[float], margin: float) -> tuple[float | None, int]:
+    """The share of the pairs whose returns differ by more than ``margin`` in which the lower score has the higher
+    return (a tie in score counts half), and how many such pairs there are (``None`` where there are none)."""
+    right = pairs = 0.0
+    for (s1, r1), (s2, r2) in itertools.combinations(zip(scores, returns), 2):
+        if abs(r1 - r2) > margin:
+            pairs += 1
+            right += 0.5 if s1 == s2 else float((s1 - s2) * (r1 - r2) < 0)
+    return (right / pairs if pairs else None), int(pairs)
+
+
+def study(seeds: list[dict], groups: int = 0, margin: float = 0.05) -> dict:
     """The study of one pair's seeds; with ``groups`` K, also the seeds 0..K-1, K..2K-1, ... as ensembles (the
-    members of ``--seeds`` runs 0, 1, ... with ``ensemble.members=K``), the lowest-scoring seed of each acting."""
+    members of ``--seeds`` runs 0, 1, ... with ``ensemble.members=K``), the lowest-scoring seed of each acting;
+    ``margin``: of the random-to-oracle gap, the return difference past which :func:`concordance` counts a pair."""
     names = [name for name in SCORES if all(name in s for s in seeds)]  # the scores every seed recorded
+    margin_return = margin * (seeds[0]["oracle"] - seeds[0]["random"])
     chosen_by = seeds[0]["criterion"]  # the criterion the runs' maps were chosen by: its pick's evaluated return is known
     per_seed, pooled = [], {name: ([], []) for name in names}
     for s in seeds:
@@ -110,9 +127,10 @@ def study(seeds: list[dict], groups: int = 0) -> dict:
         for name in names:
             scores = np.asarray(s[name])
             pick = int(np.argmin(scores))
+            concordant, pairs = concordance(list(scores), list(returns), margin_return)
             row[name] = {"spearman": spearman(list(scores), list(returns)), "picked_step": s["steps"][pick],
                          "picked_recorded": float(returns[pick]), "regret": float(returns.max() - returns[pick]),
-                         "best_score": float(scores[pick])}
+                         "best_score": float(scores[pick]), "concordant": concordant, "pairs_past_margin": pairs}
             pooled[name][0].extend(scores)
             pooled[name][1].extend(returns)
         per_seed.append(row)
@@ -149,7 +167,7 @@ def study(seeds: list[dict], groups: int = 0) -> dict:
                                             "pick_mean": float(np.mean(picked)) if rows else None,
                                             "pick_std": float(np.std(picked)) if rows else None}
     return {"pair": seeds[0]["pair"], "oracle": seeds[0]["oracle"], "random": seeds[0]["random"], "scores": names,
-            "chosen_by": chosen_by, "per_seed": per_seed,
+            "chosen_by": chosen_by, "per_seed": per_seed, "margin": margin, "margin_return": margin_return,
             "pooled_spearman": {name: spearman(*pooled[name]) for name in names},
             "mean_spearman_within_seeds": {name: float(np.mean([r[name]["spearman"] for r in per_seed])) for name in names},
             "evaluated_mean": float(np.mean(evaluated)), "evaluated_std": float(np.std(evaluated)),
@@ -163,11 +181,13 @@ def markdown(result: dict) -> str:
     o, r, names = result["oracle"], result["random"], result["scores"]
     evaluated_by = list(result["evaluated_by"])
     lines = [f"### {result['pair']} (oracle {o:.1f}, random actions {r:.1f})", "",
-             "| seed | checkpoints | best recorded | last | " + " | ".join(f"{n}: Spearman / picks step / its return" for n in names)
+             "| seed | checkpoints | best recorded | last | "
+             + " | ".join(f"{n}: Spearman / picks step / its return / concordant" for n in names)
              + "".join(f" | evaluated ({c} pick, 10 episodes)" for c in evaluated_by) + " |",
              "|---|---|---|---|" + "---|" * (len(names) + len(evaluated_by))]
     for row in result["per_seed"]:
-        cells = [f"{row[n]['spearman']:+.2f} / {row[n]['picked_step']} / {row[n]['picked_recorded']:.1f}" for n in names]
+        cells = [f"{row[n]['spearman']:+.2f} / {row[n]['picked_step']} / {row[n]['picked_recorded']:.1f} / "
+                 + ("–" if row[n]["concordant"] is None else f"{row[n]['concordant']:.2f} of {row[n]['pairs_past_margin']}") for n in names]
         lines.append(f"| {row['seed']} | {row['checkpoints']} | {row['best_recorded']:.1f} | {row['last_recorded']:.1f} | "
                      + " | ".join(cells) + "".join(f" | {row['evaluated'][c]:.1f}" for c in evaluated_by) + " |")
     p, w, e = result["pooled_spearman"], result["mean_spearman_within_seeds"], result["ensemble"]
@@ -175,7 +195,10 @@ def markdown(result: dict) -> str:
              else f"recorded {e[n]['picked_recorded']:.1f}") + ")" for n in names]
     over = [f"{c} selection {v['mean']:.1f} ± {v['std']:.1f} (gap {(v['mean'] - r) / (o - r):.0%})"
             for c, v in result["evaluated_by"].items()]
-    lines += ["", "Spearman with the recorded return, all checkpoints of all seeds together: "
+    lines += ["", f"Concordant: the share of the pairs of a seed's checkpoints whose recorded returns differ by more than "
+              f"{result['margin']:.0%} of the random-to-oracle gap ({result['margin_return']:.1f}) that the score orders "
+              "the right way (0.5 is chance).",
+              "Spearman with the recorded return, all checkpoints of all seeds together: "
               + ", ".join(f"{n} {p[n]:+.2f}" for n in names) + "; mean within a seed: " + ", ".join(f"{n} {w[n]:+.2f}" for n in names) + ".",
               "Evaluated over seeds: " + "; ".join(over) + f"; the best seed of the {result['chosen_by']} selection "
               f"{result['evaluated_best']:.1f}.",
@@ -203,15 +226,20 @@ def main() -> None:
                                                                  "with --bench a bench's --out folder")
     parser.add_argument("--bench", action="store_true", help="the folders are benches' output folders (runs/*/run.json)")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
+    parser.add_argument("--margin", type=float, default=0.05, help="of the random-to-oracle gap: the return difference past "
+                                                                   "which a pair of checkpoints counts for the concordance")
     parser.add_argument("--groups", type=int, default=0, metavar="K",
                         help="also the seeds 0..K-1, K..2K-1, ... as ensembles of K, each score picking one seed of each")
     args = parser.parse_args()
     load = load_bench_seeds if args.bench else load_seeds
-    results = [study(seeds, args.groups) for f in args.folders for seeds in by_pair(load(f))]
+    if not 0 <= args.margin < 1:
+        parser.error(f"--margin is a share of the random-to-oracle gap, in [0, 1); got {args.margin}")
+    results = [study(seeds, args.groups, args.margin) for f in args.folders for seeds in by_pair(load(f))]
     for result in results:
         print(markdown(result))
     print("command: python benchmarks/checkpoint_study.py " + ("--bench " if args.bench else "")
-          + (f"--groups {args.groups} " if args.groups else "") + " ".join(map(str, args.folders)))
+          + (f"--groups {args.groups} " if args.groups else "") + (f"--margin {args.margin} " if args.margin != 0.05 else "")
+          + " ".join(map(str, args.folders)))
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
 

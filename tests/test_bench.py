@@ -385,6 +385,13 @@ def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
     assert s0["realism"]["picked_step"] == 2000 and s0["realism"]["regret"] == 0.0
     assert s1["realism"]["picked_recorded"] == 0.0 and s1["realism"]["regret"] == 20.0
     assert s1["unpaired"]["picked_step"] == 3000 and s1["unpaired"]["regret"] == 0.0
+    # concordance past 5% of the random-to-oracle gap (17.875): seed 0's three pairs all count, seed 1's (0, 20) alone
+    assert (s0["realism"]["concordant"], s0["realism"]["pairs_past_margin"]) == (1.0, 3) and s0["unpaired"]["concordant"] == 0.0
+    assert (s1["realism"]["concordant"], s1["realism"]["pairs_past_margin"]) == (0.0, 1) and s1["unpaired"]["concordant"] == 1.0
+    from checkpoint_study import concordance
+
+    assert concordance([1.0, 1.0, 0.0], [0.0, 10.0, 20.0], margin=5.0) == (pytest.approx(2.5 / 3), 3)  # the tie counts half
+    assert concordance([1.0, 2.0], [0.0, 1.0], margin=5.0) == (None, 0)
     # seeds as an ensemble: the lowest best score over seeds (realism: seed 0's 1.0; unpaired: seed 0's 0.1)
     assert result["ensemble"]["realism"] == {"picked_seed": 0, "picked_recorded": 50.0, "picked_evaluated": 48.0}
     assert result["ensemble"]["unpaired"]["picked_seed"] == 0
