@@ -34,7 +34,9 @@ selection:
 # `morphtransfer pairing halfcheetah-3leg` prints them (a test keeps the two the same);
 # given here, a fit on datasets alone takes them too. dcc-table-minutes, seeds 0-4:
 # 3859.1 +- 670.9 with them shared, against 1746.4 +- 606.0 learning every entry
-# (results/pairing/); full scale, seed 0: 6097.8 against 1238.5 (results/bench/shared-torso/).
+# (results/pairing/); full scale, seeds 0-4: 5083.5 +- 327.9 (74% of the oracle;
+# results/pairing/halfcheetah-3leg-dcc-table-torso-shared-recorded-seeds0-4/), against
+# 2724.1 +- 1088.5 over seeds 0-14 learning every entry.
 shared_state:
   source: [0, 1, 2, 3, 10, 11, 12]
   target: [0, 1, 2, 3, 13, 14, 15]
