@@ -45,6 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from selection_study import spearman  # noqa: E402  (the one rank correlation of the studies)
 
 SCORES = ("realism", "realism-nearest", "unpaired")  #: those a fit recorded are studied
+MARGIN = 0.05  #: of the random-to-oracle gap: the return difference past which a pair of checkpoints counts (concordance)
 
 
 def load_seeds(folder: Path) -> list[dict]:
@@ -112,7 +113,7 @@ def concordance(scores: list[float], returns: list[float], margin: float) -> tup
     return (right / pairs if pairs else None), int(pairs)
 
 
-def study(seeds: list[dict], groups: int = 0, margin: float = 0.05) -> dict:
+def study(seeds: list[dict], groups: int = 0, margin: float = MARGIN) -> dict:
     """The study of one pair's seeds; with ``groups`` K, also the seeds 0..K-1, K..2K-1, ... as ensembles (the
     members of ``--seeds`` runs 0, 1, ... with ``ensemble.members=K``), the lowest-scoring seed of each acting;
     ``margin``: of the random-to-oracle gap, the return difference past which :func:`concordance` counts a pair."""
@@ -226,7 +227,7 @@ def main() -> None:
                                                                  "with --bench a bench's --out folder")
     parser.add_argument("--bench", action="store_true", help="the folders are benches' output folders (runs/*/run.json)")
     parser.add_argument("--json", type=Path, help="also write the numbers here")
-    parser.add_argument("--margin", type=float, default=0.05, help="of the random-to-oracle gap: the return difference past "
+    parser.add_argument("--margin", type=float, default=MARGIN, help="of the random-to-oracle gap: the return difference past "
                                                                    "which a pair of checkpoints counts for the concordance")
     parser.add_argument("--groups", type=int, default=0, metavar="K",
                         help="also the seeds 0..K-1, K..2K-1, ... as ensembles of K, each score picking one seed of each")
@@ -238,7 +239,7 @@ def main() -> None:
     for result in results:
         print(markdown(result))
     print("command: python benchmarks/checkpoint_study.py " + ("--bench " if args.bench else "")
-          + (f"--groups {args.groups} " if args.groups else "") + (f"--margin {args.margin} " if args.margin != 0.05 else "")
+          + (f"--groups {args.groups} " if args.groups else "") + (f"--margin {args.margin} " if args.margin != MARGIN else "")
           + " ".join(map(str, args.folders)))
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
