@@ -346,6 +346,39 @@ def _evaluate(pair: morphtransfer_envs.Pair, wrapper, policy, config: TransferCo
     return summary
 
 
+def _recorded_picks(pair: morphtransfer_envs.Pair, maps, report, policy, folder: Path,
+                    baselines: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Save and evaluate the checkpoint each recorded criterion (``selection.record``) would have chosen.
+
+    Each goes to ``folder/recorded/<criterion>/`` (model.pt, results.json, alignment.csv), evaluated
+    on the same episodes as the chosen maps, so that one fit answers for every criterion it scored:
+    each pick is the checkpoint a fit choosing by that criterion keeps, where scoring draws no
+    training noise (:func:`morphtransfer.maps.recorded_choice`), and otherwise its pick among this
+    fit's checkpoints.
+    Returns ``{criterion: {return_mean, return_std, chosen, folder}}``; empty where the recorded
+    checkpoints are not what a fit of their own would keep (an ensemble, policy-data rounds or a
+    blend refine the maps after the choice).
+    """
+    from morphtransfer.domains import as_domain
+    from morphtransfer.maps import recorded_choice
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    if not report.recorded_states or report.members or report.rounds or "blend" in report.action_prior:
+        return {}
+    picks = {}
+    for criterion in report.recorded_states:
+        chosen = recorded_choice(maps, report, criterion)
+        out = folder / "recorded" / criterion
+        out.mkdir(parents=True, exist_ok=True)
+        chosen.save(out / "model.pt")
+        print(f"  the checkpoint {criterion} chose (recorded), {out}:")
+        wrapper = CrossDomainTransferWrapper(as_domain(pair.target_id, "target").make_env("target"), chosen)
+        result = _evaluate(pair, wrapper, policy, chosen.config, out, baselines)["transfer"]
+        picks[criterion] = {"return_mean": result["return_mean"], "return_std": result["return_std"],
+                            "chosen": chosen.selection.get("chosen"), "folder": str(out.relative_to(folder))}
+    return picks
+
+
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from morphtransfer.domains import as_domain
     from morphtransfer.wrapper import CrossDomainTransferWrapper
@@ -398,6 +431,9 @@ def cmd_transfer(args: argparse.Namespace) -> int:
             extra["ensemble"]["action_priors"] = [r.action_prior for r in report.members]
         if report.rounds:
             extra["rounds"] = report.rounds
+        picks = _recorded_picks(pair, maps, report, policy, folder, baselines)
+        if picks:
+            extra["recorded_picks"] = picks
         summaries.append(_evaluate(pair, wrapper, policy, maps.config, folder, baselines, extra))
     if seeds is not None:
         returns = [s["transfer"]["return_mean"] for s in summaries]
@@ -411,16 +447,24 @@ def cmd_transfer(args: argparse.Namespace) -> int:
             over["picked"] = {"by": criterion, "seed": summaries[k]["seed"], "score": summaries[k]["selection"]["best_score"],
                               "return_mean": returns[k], "share_of_random_to_oracle_gap": shares[k],
                               "share_of_oracle": _share_of_oracle(returns[k], baselines)}
+        for criterion in summaries[0].get("recorded_picks", {}):
+            picked = [s["recorded_picks"][criterion]["return_mean"] for s in summaries]
+            over.setdefault("recorded_picks", {})[criterion] = {"per_seed": picked, "return_mean": statistics.mean(picked),
+                                                                "return_std": statistics.pstdev(picked)}
         _write_json(out / "results.json", {
             "pair": pair.name, "method": config.method, "seeds": seeds, "fit_seconds": round(fit_seconds, 1), **baselines,
             "per_seed": [{"seed": s["seed"], "return_mean": s["transfer"]["return_mean"], "return_std": s["transfer"]["return_std"],
-                          "share_of_random_to_oracle_gap": s["share_of_random_to_oracle_gap"], "selection": s["selection"]}
+                          "share_of_random_to_oracle_gap": s["share_of_random_to_oracle_gap"], "selection": s["selection"],
+                          **({"recorded_picks": s["recorded_picks"]} if "recorded_picks" in s else {})}
                          for s in summaries],
             "over_seeds": over,
         })
         print(f"{pair.name} [{config.method}] seeds {args.seeds}: per seed " + " / ".join(f"{r:.1f}" for r in returns)
               + f"; over seeds {over['return_mean']:.1f} +- {over['return_std']:.1f} "
               f"({over['share_of_random_to_oracle_gap_mean']:.0%} of the random-to-oracle gap on average)")
+        for criterion, picked in over.get("recorded_picks", {}).items():
+            print(f"  had {criterion} chosen (recorded): per seed " + " / ".join(f"{r:.1f}" for r in picked["per_seed"])
+                  + f"; over seeds {picked['return_mean']:.1f} +- {picked['return_std']:.1f}")
         if "picked" in over:
             pick = over["picked"]
             oracle = "" if pick["share_of_oracle"] is None else f", {pick['share_of_oracle']:.0%} of the oracle"

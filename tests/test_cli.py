@@ -182,3 +182,22 @@ def test_seeds_are_parsed_and_checked():
         parse_seeds("0-2,1")
     with pytest.raises(ValueError, match="expected seeds"):
         parse_seeds("a-b")
+
+
+def test_transfer_saves_and_evaluates_the_checkpoint_each_recorded_criterion_chose(tmp_path):
+    # one fit answers for the criteria it records: the recorded pick evaluates as a fit choosing by it does (where
+    # scoring draws no training noise: the L1 effect loss, Method.selection_draws_noise)
+    recording, choosing = tmp_path / "recording", tmp_path / "choosing"
+    sets = [*SETS, "--set", "train.effect_loss=l1"]
+    assert main(["transfer", "pointmass-linear", "--out", str(recording), *sets, "--set", "selection.record=[target-return]"]) == 0
+    assert main(["transfer", "pointmass-linear", "--out", str(choosing), *sets, "--set", "selection.criterion=target-return"]) == 0
+    pick = json.loads((recording / "results.json").read_text())["recorded_picks"]["target-return"]
+    own = json.loads((choosing / "results.json").read_text())
+    assert pick["folder"] == "recorded/target-return" and pick["chosen"] == own["selection"]["chosen"]
+    assert pick["return_mean"] == own["transfer"]["return_mean"]
+    saved = json.loads((recording / pick["folder"] / "results.json").read_text())
+    assert saved["transfer"]["returns"] == own["transfer"]["returns"] and saved["selection"]["criterion"] == "target-return"
+    again = tmp_path / "eval"  # the saved maps are that checkpoint's
+    assert main(["evaluate", "pointmass-linear", "--model", str(recording / pick["folder"] / "model.pt"), "--episodes", "2",
+                 "--no-baselines", "--out", str(again)]) == 0
+    assert json.loads((again / "results.json").read_text())["transfer"]["returns"] == own["transfer"]["returns"]
