@@ -20,7 +20,9 @@ else) recorded at every checkpoint beside it. For each score it reports:
   score, and its evaluated return (10 episodes) against the seeds' mean and best.
 
 The recorded returns are 3-episode estimates on episodes the evaluation never uses; the
-evaluated return of the realism pick is the run's own 10-episode evaluation.
+evaluated return of the chosen checkpoint is the run's own 10-episode evaluation, and that of
+each recorded criterion's pick the run's ``recorded_picks`` where ``morphtransfer transfer``
+made them.
 
     python benchmarks/checkpoint_study.py --bench results/bench/table3 [--json OUT.json] > OUT.md
 
@@ -57,7 +59,10 @@ def load_seeds(folder: Path) -> list[dict]:
         if not checkpoints or "target-return" not in checkpoints[0]["scores"]:
             raise SystemExit(f"{path}: no checkpoints with a recorded target return (run checkpoint_study.sh)")
         seeds.append({"pair": r["pair"], "seed": r["seed"], "folder": str(path.parent),
-                      "criterion": r["selection"]["criterion"], "evaluated": {r["selection"]["criterion"]: r["transfer"]["return_mean"]},
+                      "criterion": r["selection"]["criterion"],
+                      # the chosen maps' evaluation, and that of each recorded criterion's pick where the run made one
+                      "evaluated": {r["selection"]["criterion"]: r["transfer"]["return_mean"],
+                                    **{c: pick["return_mean"] for c, pick in r.get("recorded_picks", {}).items()}},
                       "fit_seconds": r.get("fit_seconds"),
                       "oracle": r["oracle_in_source"]["return_mean"], "random": r["random_policy_in_target"]["return_mean"],
                       "steps": [c["step"] for c in checkpoints],

@@ -3,8 +3,8 @@
 pair: ant-5leg
 # dcc-table (DCC's state map, the table below kept as the action maps), with the torso's and
 # the stock bodies' entries shared and leg 5 held, is this pair's best reward-free recipe
-# measured at full scale: seeds 0-4, 1343.7 / 1449.2 / 1624.4 / 1406.0 / 1334.4, 1431.5 +- 105.2
-# (46-56% of the oracle, every seed past holding still's 992.4; results/README.md, "The torso
+# measured at full scale: seeds 0-4, 1452.8 / 1544.4 / 1615.5 / 1408.9 / 1372.3, 1478.8 +- 89.3
+# (47-56% of the oracle, every seed past holding still's 992.4; results/README.md, "The torso
 # shared, read off the models"), against 736.8 +- 73.8 for the public code's ECC recipe
 # (results/bench/table1/, which keeps the settings below as they were: every entry learned,
 # leg 5 copying leg 3).
@@ -28,9 +28,12 @@ action_prior:
 # datasets alone needs the lists: `morphtransfer pairing ant-5leg` prints them.
 shared_state:
   derive: root+bodies
-# The held-out cycle terms (unpaired, the default) choose the checkpoint: on the ant they rank
-# checkpoints where state realism does not (results/README.md). Realism, where asked for,
-# leaves out the torso's x and y (observation dims 0, 1), which drift with the distance
-# travelled and which the source policy does not see.
+# State realism chooses the checkpoint: on this recipe's five seeds its picks evaluate to 1452.8 /
+# 1544.4 / 1615.5 / 1408.9 / 1372.3, 1478.8 +- 89.3, against 1431.5 +- 105.2 for the held-out cycle
+# terms (unpaired), and it ranks a seed's checkpoints better (Spearman -0.57 within a seed against
+# -0.48; results/README.md, "The ant's checkpoints, every score evaluated"). It leaves out the torso's
+# x and y (observation dims 0, 1), which drift with the distance travelled and which the source
+# policy does not see.
 selection:
+  criterion: realism
   realism_drop: [0, 1]
