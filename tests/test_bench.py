@@ -367,17 +367,18 @@ def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
     sys.path.insert(0, str(SMOKE.parent))
     from checkpoint_study import by_pair, load_seeds, study
 
-    def seed(s: int, returns: list[float], realism: list[float], unpaired: list[float], evaluated: float) -> None:
+    def seed(s: int, returns: list[float], realism: list[float], unpaired: list[float], evaluated: float, unpaired_pick: float) -> None:
         folder = tmp_path / f"swimmer-4link-seed{s}"
         folder.mkdir()
         checkpoints = [{"step": 1000 * (i + 1), "selection_score": r, "scores": {"realism": r, "unpaired": u, "target-return": -g}}
                        for i, (g, r, u) in enumerate(zip(returns, realism, unpaired))]
         (folder / "results.json").write_text(json.dumps({
             "pair": "swimmer-4link", "seed": s, "transfer": {"return_mean": evaluated}, "selection": {"criterion": "realism"},
-            "oracle_in_source": {"return_mean": 350.0}, "random_policy_in_target": {"return_mean": -7.5}, "checkpoints": checkpoints}))
+            "oracle_in_source": {"return_mean": 350.0}, "random_policy_in_target": {"return_mean": -7.5}, "checkpoints": checkpoints,
+            "recorded_picks": {"unpaired": {"return_mean": unpaired_pick}}}))  # the recorded criterion's pick, evaluated
 
-    seed(0, [10.0, 50.0, 30.0], realism=[3.0, 1.0, 2.0], unpaired=[0.1, 0.3, 0.2], evaluated=48.0)   # realism ranks exactly
-    seed(1, [5.0, 0.0, 20.0], realism=[1.5, 1.2, 2.0], unpaired=[0.3, 0.2, 0.1], evaluated=1.0)      # realism picks a poor one
+    seed(0, [10.0, 50.0, 30.0], realism=[3.0, 1.0, 2.0], unpaired=[0.1, 0.3, 0.2], evaluated=48.0, unpaired_pick=12.0)  # realism ranks exactly
+    seed(1, [5.0, 0.0, 20.0], realism=[1.5, 1.2, 2.0], unpaired=[0.3, 0.2, 0.1], evaluated=1.0, unpaired_pick=19.0)  # realism picks a poor one
     [seeds] = by_pair(load_seeds(tmp_path))
     result = study(seeds)
     s0, s1 = result["per_seed"]
@@ -394,8 +395,9 @@ def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
     assert concordance([1.0, 2.0], [0.0, 1.0], margin=5.0) == (None, 0)
     # seeds as an ensemble: the lowest best score over seeds (realism: seed 0's 1.0; unpaired: seed 0's 0.1)
     assert result["ensemble"]["realism"] == {"picked_seed": 0, "picked_recorded": 50.0, "picked_evaluated": 48.0}
-    assert result["ensemble"]["unpaired"]["picked_seed"] == 0
+    assert result["ensemble"]["unpaired"] == {"picked_seed": 0, "picked_recorded": 10.0, "picked_evaluated": 12.0}
     assert result["evaluated_mean"] == pytest.approx(24.5)
+    assert result["evaluated_by"]["unpaired"] == {"mean": pytest.approx(15.5), "std": pytest.approx(3.5)}
     (tmp_path / "swimmer-4link-seed1" / "results.json").write_text(json.dumps({"pair": "swimmer-4link", "checkpoints": []}))
     with pytest.raises(SystemExit, match="no checkpoints"):
         load_seeds(tmp_path)
