@@ -14,19 +14,21 @@ method: dcc-table
 action_prior:
   source_to_target: [0, 1, 2, 0, 1, 2, 3, 4, 5]
   target_to_source: [0, 1, 2, 6, 7, 8]
-# The checkpoint is chosen by state realism: the source policy is run through the maps in
-# the target (2 episodes at each checkpoint, no reward read) and the maps whose translated
-# states look most like the policy's own in the source are kept. It needs the policy
-# (fit(policy=...); the CLI loads the shipped one). On dcc-table at full scale, seeds 0-14
-# (results/bench/realism-selection/): 2724.1 +- 1088.5, against 2069.9 +- 808.4 for the
-# held-out cycle terms (unpaired; ahead on 12 seeds, level on 1, behind on 2) and
-# 2978.8 +- 966.9 for the target-return oracle. --preset pick-of-three makes three fits and
-# lets the one the same score ranks first act: 3145.0 +- 990.4 over seeds 0-4
-# (results/pick-of-three/).
+# The checkpoint is chosen by state realism, state by state (realism-nearest): the source
+# policy is run through the maps in the target (2 episodes at each checkpoint, no reward read)
+# and the maps whose translated states lie nearest the policy's own in the source are kept. It
+# needs the policy (fit(policy=...); the CLI loads the shipped one). With the torso shared, at
+# full scale, seeds 0-4 (results/README.md, "All five seeds at full scale"; one fit scoring
+# every criterion and evaluating each one's pick): 6174.4 / 5160.7 / 4672.7 / 4934.8 / 5481.5,
+# 5284.8 +- 518.2, against 5083.5 +- 327.9 for the moment-matching realism (`realism`), 4837.4
+# +- 647.3 for the held-out cycle terms (unpaired) and 5368.1 +- 478.3 for the target-return
+# oracle. Learning every entry, seeds 0-14 (results/bench/realism-selection/): realism 2724.1
+# +- 1088.5, unpaired 2069.9 +- 808.4. --preset pick-of-three makes three fits and lets the one
+# realism ranks first act: 3145.0 +- 990.4 over seeds 0-4 (results/pick-of-three/).
 # The score leaves out the torso's x and y (observation dims 0, 1), which drift with the
 # distance travelled and which the source policy does not see.
 selection:
-  criterion: realism
+  criterion: realism-nearest
   realism_drop: [0, 1]
 # The torso's entries (its coordinates, rootz, rooty and their velocities) read the same in
 # both robots, so G and F copy them and learn only the legs. These are the entries that move
