@@ -469,3 +469,36 @@ def test_the_checkpoint_study_reads_a_benchs_recorded_checkpoints(tmp_path):
     assert result["evaluated_by"]["realism"]["mean"] == 7.0 and result["ensemble"]["realism"]["picked_evaluated"] == 7.0
     assert row["evaluated_return"] == 31.0 and result["ensemble"]["unpaired"]["picked_evaluated"] == 31.0
     assert "evaluated (realism pick, 10 episodes)" in markdown(result)
+
+
+def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp_path):
+    """benchmarks/realism_study.py: the kept episodes are the ones each recorded realism score was computed on."""
+    import sys
+
+    from morphtransfer import evaluation
+    from tests.helpers import TINY
+
+    sys.path.insert(0, str(SMOKE.parent))
+    from realism_study import analyse, record
+
+    original = evaluation.visited_states
+    sets = [arg for item in [*TINY, "eval.episodes=2", "selection.realism_episodes=3", "selection.record=[realism,target-return]"]
+            for arg in ("--set", item)]
+    dump, run = tmp_path / "dump", tmp_path / "run"
+    assert record(dump, ["transfer", "pointmass-linear", "--seeds", "0-1", "--out", str(run), *sets]) == 0
+    assert evaluation.visited_states is original  # put back for whatever runs next
+    for seed in (0, 1):
+        checkpoints = json.loads((run / f"seed{seed}" / "results.json").read_text())["checkpoints"]
+        kept = [np.load(dump / f"seed{seed}" / f"ck{k:02d}.npz") for k in range(len(checkpoints))]
+        assert all(len(r["lengths"]) == 3 and r["states"].shape[0] == r["lengths"].sum() for r in kept)
+        assert (dump / f"seed{seed}" / f"ck{len(checkpoints) - 1:02d}.pt").exists()
+        assert [-c["scores"]["target-return"] for c in checkpoints] == pytest.approx([r["returns"].mean() for r in kept])
+    study = analyse(dump, run, [1, 3], evaluate=False)
+    assert [s["recorded_matches"] for s in study["per_seed"]] == [True, True]
+    source, first = np.load(dump / "source.npz"), np.load(dump / "seed0" / "ck00.npz")
+    n, m = first["lengths"][0], source["lengths"][0]  # the first checkpoint's realism on one episode, by hand
+    by_hand = evaluation.state_realism(first["states"][:n].astype(np.float64), source["states"][:m].astype(np.float64))
+    forms = study["per_seed"][0]["forms"]
+    assert set(forms) == {f"{f}@{k}" for f in ("realism", "realism-nearest", "realism-episode-median") for k in (1, 3)}
+    assert forms["realism@1"]["scores"][0] == pytest.approx(by_hand)
+    assert forms["realism-episode-median@1"]["scores"][0] == pytest.approx(by_hand)  # the median of one episode is itself

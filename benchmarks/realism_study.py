@@ -1,0 +1,192 @@
+"""How many rollout episodes does state realism need, and which form of it ranks checkpoints best?
+
+    python benchmarks/realism_study.py record DUMP -- transfer ant-5leg --seeds 0-4 --out RUN ...
+    python benchmarks/realism_study.py analyse DUMP RUN [--evaluate] [--json OUT.json] > OUT.md
+
+``record`` runs a ``morphtransfer`` command (normally ``transfer`` with ``realism`` among the
+recorded criteria) and keeps, for every checkpoint the realism score rolls out, each
+episode's translated states G(y_t), its length and its target return, plus the maps
+themselves, under ``DUMP/seedS/ckNN.{npz,pt}`` (and the source policy's own states in
+``DUMP/source.npz``). The command itself runs unchanged: the rollouts are the ones its
+realism score makes, episode ``k`` from seed ``rollout seed + k``.
+
+``analyse`` recomputes each realism form on the first ``n`` of those episodes, for several
+``n``, and reports per seed Spearman's rank correlation with the target return (lower
+score, higher return: the wanted sign is negative) of the run's own 3-episode label and
+of the same checkpoint's return over all its recorded episodes, and the checkpoint each
+form picks. ``--evaluate`` also evaluates each pick on the run's 10 evaluation episodes
+(the saved maps through the wrapper). The returns are read for the study only; no score
+reads them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.stats import spearmanr
+
+from morphtransfer import evaluation
+
+
+def record(dump: Path, argv: list[str]) -> int:
+    """Run ``morphtransfer argv`` with every realism rollout's episodes and maps kept under ``dump``."""
+    from morphtransfer import cli
+    from morphtransfer.wrapper import CrossDomainTransferWrapper
+
+    counters: dict[int, int] = {}
+
+    def visited_states(env: Any, policy: Any, episodes: int = 2, seed: int = 0, deterministic: bool = True,
+                       num_envs: int = 1, make_env: Callable[[], Any] | None = None) -> np.ndarray:
+        seen: list[np.ndarray] = []
+
+        def act(obs: np.ndarray, _: list[int], __: list[Any]) -> tuple[np.ndarray, None]:
+            seen.append(np.asarray(obs, dtype=np.float64))
+            return evaluation.predict_batch(policy, obs, deterministic), None
+
+        # one env: the episodes run one after another, so the stacked states split by their lengths
+        records = evaluation.run_episodes(evaluation.env_copies(env, 1, None), act, episodes, seed)
+        states = np.concatenate(seen)
+        lengths = np.array([r["length"] for r in records])
+        returns = np.array([r["return"] for r in records])
+        if isinstance(env, CrossDomainTransferWrapper):
+            member = env.maps.config.seed
+            k = counters[member] = counters.get(member, -1) + 1
+            folder = dump / f"seed{member}"
+            folder.mkdir(parents=True, exist_ok=True)
+            np.savez_compressed(folder / f"ck{k:02d}.npz", states=states.astype(np.float32), lengths=lengths, returns=returns)
+            env.maps.save(folder / f"ck{k:02d}.pt")
+        else:
+            dump.mkdir(parents=True, exist_ok=True)
+            np.savez_compressed(dump / "source.npz", states=states.astype(np.float32), lengths=lengths, returns=returns)
+        return states
+
+    original, evaluation.visited_states = evaluation.visited_states, visited_states  # _realism_scores imports it when it runs
+    try:
+        return cli.main(argv)
+    finally:
+        evaluation.visited_states = original
+
+
+def _episodes(npz: Any, n: int) -> np.ndarray:
+    """The states of the first ``n`` episodes of a recorded rollout."""
+    return np.asarray(npz["states"][: int(np.sum(npz["lengths"][:n]))], dtype=np.float64)
+
+
+def per_episode_median(translated: np.ndarray, lengths: np.ndarray, source: np.ndarray, drop: list[int] | None) -> float:
+    """The median over episodes of each episode's state realism: one episode gone wrong moves it little."""
+    bounds = np.concatenate([[0], np.cumsum(lengths)])
+    return float(np.median([evaluation.state_realism(translated[a:b], source, drop=drop) for a, b in zip(bounds[:-1], bounds[1:])]))
+
+
+def forms(drop: list[int] | None) -> dict[str, Callable[[np.ndarray, np.ndarray, np.ndarray], float]]:
+    """Each realism form studied: ``(translated, lengths, source) -> score``."""
+    return {
+        "realism": lambda t, lengths, s: evaluation.state_realism(t, s, drop=drop),
+        "realism-nearest": lambda t, lengths, s: evaluation.nearest_state_realism(t, s, drop=drop),
+        "realism-episode-median": lambda t, lengths, s: per_episode_median(t, lengths, s, drop),
+    }
+
+
+def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool) -> dict[str, Any]:
+    """Every form at every episode count, per seed: Spearman with both labels, the pick, its label and evaluation."""
+    source = np.load(dump / "source.npz")
+    out: dict[str, Any] = {"run": str(run), "episode_counts": episode_counts, "per_seed": []}
+    for folder in sorted(dump.glob("seed*"), key=lambda p: int(p.name[4:])):
+        seed = int(folder.name[4:])
+        result = json.loads((run / f"seed{seed}" / "results.json").read_text())
+        drop = json.loads((run / f"seed{seed}" / "config.json").read_text())["selection"]["realism_drop"] or None
+        checkpoints = result["checkpoints"]
+        rollouts = [np.load(folder / f"ck{k:02d}.npz") for k in range(len(checkpoints))]
+        label = np.array([-c["scores"]["target-return"] for c in checkpoints])
+        own = np.array([float(np.mean(r["returns"])) for r in rollouts])
+        row: dict[str, Any] = {"seed": seed, "checkpoints": len(checkpoints), "best_label": float(label.max()),
+                               "episodes_recorded": int(len(rollouts[0]["lengths"])), "forms": {}}
+        recorded = np.array([c["scores"]["realism"] for c in checkpoints])
+        full = int(len(rollouts[0]["lengths"]))
+        for name, form in forms(drop).items():
+            for n in episode_counts:
+                src = _episodes(source, n)
+                scores = np.array([form(_episodes(r, n), r["lengths"][:n], src) for r in rollouts])
+                if name == "realism" and n == full:  # the dump lines up with the run's checkpoints
+                    row["recorded_matches"] = bool(np.allclose(scores, recorded, rtol=1e-4))
+                pick = int(np.argmin(scores))
+                row["forms"][f"{name}@{n}"] = {"scores": scores.tolist(), "spearman_label": float(spearmanr(scores, label)[0]),
+                                               "spearman_own": float(spearmanr(scores, own)[0]),
+                                               "pick": pick, "pick_step": checkpoints[pick]["step"], "pick_label": float(label[pick])}
+        if evaluate:
+            row["evaluated"] = _evaluate_picks(folder, result, row["forms"])
+        out["per_seed"].append(row)
+    return out
+
+
+def _evaluate_picks(folder: Path, result: dict[str, Any], picks: dict[str, Any]) -> dict[str, float]:
+    """Each distinct pick's return on the run's evaluation episodes (``morphtransfer evaluate`` of its saved maps)."""
+    import contextlib
+    import tempfile
+
+    from morphtransfer import cli
+
+    done: dict[int, float] = {}
+    for form in picks.values():
+        k = form["pick"]
+        if k not in done:
+            with tempfile.TemporaryDirectory() as out, contextlib.redirect_stdout(sys.stderr):
+                cli.main(["evaluate", result["pair"], "--model", str(folder / f"ck{k:02d}.pt"), "--episodes",
+                          str(result["transfer"]["episodes"]), "--no-baselines", "--out", out])
+                done[k] = json.loads((Path(out) / "results.json").read_text())["transfer"]["return_mean"]
+    return {name: done[form["pick"]] for name, form in picks.items()}
+
+
+def markdown(study: dict[str, Any]) -> str:
+    """The study as tables: per form and episode count, Spearman per seed and its mean, and the picks."""
+    seeds = study["per_seed"]
+    names = list(seeds[0]["forms"])
+    lines = [f"Run: `{study['run']}`; Spearman of each score with the run's 3-episode label (and with the mean return "
+             f"of all {seeds[0]['episodes_recorded']} recorded episodes), per seed; negative is the wanted sign.", "",
+             "| score | " + " | ".join(f"seed {s['seed']}" for s in seeds) + " | mean (label) | mean (own) |" +
+             (" evaluated picks, mean ± std |" if "evaluated" in seeds[0] else ""),
+             "|---|" + "---|" * (len(seeds) + 2) + ("---|" if "evaluated" in seeds[0] else "")]
+    for name in names:
+        cells = [f"{s['forms'][name]['spearman_label']:.2f} ({s['forms'][name]['spearman_own']:.2f})" for s in seeds]
+        mean_label = np.mean([s["forms"][name]["spearman_label"] for s in seeds])
+        mean_own = np.mean([s["forms"][name]["spearman_own"] for s in seeds])
+        line = f"| {name} | " + " | ".join(cells) + f" | {mean_label:.2f} | {mean_own:.2f} |"
+        if "evaluated" in seeds[0]:
+            ev = [s["evaluated"][name] for s in seeds]
+            line += " " + " / ".join(f"{v:.1f}" for v in ev) + f" = {np.mean(ev):.1f} ± {np.std(ev):.1f} |"
+        lines.append(line)
+    lines += ["", "Whether each seed's dump lines up with its run (realism over every recorded episode equals the run's "
+              "recorded score at every checkpoint): " + ", ".join(f"seed {s['seed']} {s.get('recorded_matches')}" for s in seeds)]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["record"]:
+        if len(argv) < 3 or "--" not in argv:
+            raise SystemExit("usage: realism_study.py record DUMP -- MORPHTRANSFER_ARGS...")
+        split = argv.index("--")
+        return record(Path(argv[1]), argv[split + 1:])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("mode", choices=["analyse"])
+    parser.add_argument("dump", type=Path)
+    parser.add_argument("run", type=Path)
+    parser.add_argument("--episodes", default="1,2,3,5,10", help="episode counts, comma-separated")
+    parser.add_argument("--evaluate", action="store_true", help="evaluate each pick on the run's evaluation episodes")
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    study = analyse(args.dump, args.run, [int(n) for n in args.episodes.split(",")], args.evaluate)
+    if args.json:
+        args.json.write_text(json.dumps(study, indent=1))
+    print(markdown(study) + f"\ncommand: python benchmarks/realism_study.py {' '.join(argv)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
