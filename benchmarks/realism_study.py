@@ -84,18 +84,46 @@ def per_episode_median(translated: np.ndarray, lengths: np.ndarray, source: np.n
     return float(np.median([evaluation.state_realism(translated[a:b], source, drop=drop) for a, b in zip(bounds[:-1], bounds[1:])]))
 
 
-def forms(drop: list[int] | None) -> dict[str, Callable[[np.ndarray, np.ndarray, np.ndarray], float]]:
-    """Each realism form studied: ``(translated, lengths, source) -> score``."""
+def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndarray) -> float:
+    """The closed-loop effect error of kept episodes (as :func:`morphtransfer.pairing.closed_loop_effect_error` reads a
+    rollout): the source's inverse model, or its forward model where a method trains none, on each translated
+    transition (G(y_t), a_t = pi(G(y_t)), G(y_t+1)), within episodes."""
+    import torch
+
+    norm = maps.source_normalizer
+    bounds = np.concatenate([[0], np.cumsum(lengths)])
+    x = translated.astype(np.float32)
+    a = evaluation.predict_batch(policy, x, True).astype(np.float32)
+    first = np.concatenate([np.arange(b0, b1 - 1) for b0, b1 in zip(bounds[:-1], bounds[1:])])
+    as_t = lambda v: torch.as_tensor((v - norm.mean) / norm.std, dtype=torch.float32)[None]  # noqa: E731
+    with torch.no_grad():
+        if maps.method.inverse_models:
+            read, _ = maps.model.inv_X(as_t(x[first]), as_t(x[first + 1]))
+            box = maps.action_space.high - maps.action_space.low
+            return float(np.mean(np.abs(read[0].numpy() - a[first]) / box))
+        predicted = maps.model.T_X(as_t(x[first]), torch.as_tensor(a[first])[None])
+        return float(torch.mean(torch.abs(predicted - as_t(x[first + 1]))))
+
+
+Form = Callable[[np.ndarray, np.ndarray, np.ndarray, int], float]
+
+
+def forms(drop: list[int] | None) -> dict[str, Form]:
+    """Each realism form studied: ``(translated, lengths, source, checkpoint) -> score``."""
     return {
-        "realism": lambda t, lengths, s: evaluation.state_realism(t, s, drop=drop),
-        "realism-nearest": lambda t, lengths, s: evaluation.nearest_state_realism(t, s, drop=drop),
-        "realism-episode-median": lambda t, lengths, s: per_episode_median(t, lengths, s, drop),
+        "realism": lambda t, lengths, s, k: evaluation.state_realism(t, s, drop=drop),
+        "realism-nearest": lambda t, lengths, s, k: evaluation.nearest_state_realism(t, s, drop=drop),
+        "realism-episode-median": lambda t, lengths, s, k: per_episode_median(t, lengths, s, drop),
     }
 
 
-def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool) -> dict[str, Any]:
-    """Every form at every episode count, per seed: Spearman with both labels, the pick, its label and evaluation."""
+def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, with_closed_loop: bool = False) -> dict[str, Any]:
+    """Every form at every episode count, per seed: Spearman with both labels, the pick, its label and evaluation.
+
+    ``with_closed_loop`` adds the closed-loop effect error of the same episodes (each checkpoint's maps loaded, the
+    pair's source policy acting)."""
     source = np.load(dump / "source.npz")
+    policy = None
     out: dict[str, Any] = {"run": str(run), "episode_counts": episode_counts, "per_seed": []}
     for folder in sorted(dump.glob("seed*"), key=lambda p: int(p.name[4:])):
         seed = int(folder.name[4:])
@@ -109,10 +137,18 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool) ->
                                "episodes_recorded": int(len(rollouts[0]["lengths"])), "forms": {}}
         recorded = np.array([c["scores"]["realism"] for c in checkpoints])
         full = int(len(rollouts[0]["lengths"]))
-        for name, form in forms(drop).items():
+        every = forms(drop)
+        if with_closed_loop:
+            import morphtransfer_envs
+            from morphtransfer import load_maps, zoo
+
+            policy = policy or zoo.load_policy(morphtransfer_envs.get_pair(result["pair"]).source_id)
+            maps = [load_maps(folder / f"ck{k:02d}.pt") for k in range(len(checkpoints))]
+            every["closed-loop"] = lambda t, lengths, s, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
+        for name, form in every.items():
             for n in episode_counts:
                 src = _episodes(source, n)
-                scores = np.array([form(_episodes(r, n), r["lengths"][:n], src) for r in rollouts])
+                scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, k) for k, r in enumerate(rollouts)])
                 if name == "realism" and n == full:  # the dump lines up with the run's checkpoints
                     row["recorded_matches"] = bool(np.allclose(scores, recorded, rtol=1e-4))
                 pick = int(np.argmin(scores))
@@ -179,9 +215,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("run", type=Path)
     parser.add_argument("--episodes", default="1,2,3,5,10", help="episode counts, comma-separated")
     parser.add_argument("--evaluate", action="store_true", help="evaluate each pick on the run's evaluation episodes")
+    parser.add_argument("--closed-loop", action="store_true", help="add the closed-loop effect error of the same episodes")
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
-    study = analyse(args.dump, args.run, [int(n) for n in args.episodes.split(",")], args.evaluate)
+    study = analyse(args.dump, args.run, [int(n) for n in args.episodes.split(",")], args.evaluate, args.closed_loop)
     if args.json:
         args.json.write_text(json.dumps(study, indent=1))
     print(markdown(study) + f"\ncommand: python benchmarks/realism_study.py {' '.join(argv)}")

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import morphtransfer_envs
 from morphtransfer.bench import BenchSpec, adopt_fit, iqm, iqm_interval, load_bench, run_bench
 from morphtransfer.cli import main
 
@@ -493,12 +494,22 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
         assert all(len(r["lengths"]) == 3 and r["states"].shape[0] == r["lengths"].sum() for r in kept)
         assert (dump / f"seed{seed}" / f"ck{len(checkpoints) - 1:02d}.pt").exists()
         assert [-c["scores"]["target-return"] for c in checkpoints] == pytest.approx([r["returns"].mean() for r in kept])
-    study = analyse(dump, run, [1, 3], evaluate=False)
+    study = analyse(dump, run, [1, 3], evaluate=False, with_closed_loop=True)
     assert [s["recorded_matches"] for s in study["per_seed"]] == [True, True]
     source, first = np.load(dump / "source.npz"), np.load(dump / "seed0" / "ck00.npz")
     n, m = first["lengths"][0], source["lengths"][0]  # the first checkpoint's realism on one episode, by hand
     by_hand = evaluation.state_realism(first["states"][:n].astype(np.float64), source["states"][:m].astype(np.float64))
     forms = study["per_seed"][0]["forms"]
-    assert set(forms) == {f"{f}@{k}" for f in ("realism", "realism-nearest", "realism-episode-median") for k in (1, 3)}
+    assert set(forms) == {f"{f}@{k}" for f in ("realism", "realism-nearest", "realism-episode-median", "closed-loop") for k in (1, 3)}
     assert forms["realism@1"]["scores"][0] == pytest.approx(by_hand)
     assert forms["realism-episode-median@1"]["scores"][0] == pytest.approx(by_hand)  # the median of one episode is itself
+    # the closed-loop error of the kept episodes is the one a rollout of those maps measures
+    from morphtransfer import load_maps, zoo
+    from morphtransfer.domains import as_domain
+    from morphtransfer.pairing import closed_loop_effect_error
+
+    config = json.loads((run / "seed0" / "config.json").read_text())
+    pair = morphtransfer_envs.get_pair("pointmass-linear")
+    rolled = closed_loop_effect_error(load_maps(dump / "seed0" / "ck00.pt"), as_domain(pair.target_id, "target").make_env("target"),
+                                      zoo.load_policy(pair.source_id), episodes=3, seed=config["eval"]["seed"] + 7919)
+    assert forms["closed-loop@3"]["scores"][0] == pytest.approx(rolled, rel=1e-5)
