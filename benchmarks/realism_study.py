@@ -22,6 +22,7 @@ reads them.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import sys
 from collections.abc import Callable
@@ -40,42 +41,45 @@ def record(dump: Path, argv: list[str]) -> int:
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
     counters: dict[int, int] = {}
+    visited = evaluation.visited_episodes
 
-    def visited_states(env: Any, policy: Any, episodes: int = 2, seed: int = 0, deterministic: bool = True,
-                       num_envs: int = 1, make_env: Callable[[], Any] | None = None) -> np.ndarray:
-        seen: list[np.ndarray] = []
-
-        def act(obs: np.ndarray, _: list[int], __: list[Any]) -> tuple[np.ndarray, None]:
-            seen.append(np.asarray(obs, dtype=np.float64))
-            return evaluation.predict_batch(policy, obs, deterministic), None
-
-        # one env: the episodes run one after another, so the stacked states split by their lengths
-        records = evaluation.run_episodes(evaluation.env_copies(env, 1, None), act, episodes, seed)
-        states = np.concatenate(seen)
-        lengths = np.array([r["length"] for r in records])
-        returns = np.array([r["return"] for r in records])
+    def visited_episodes(env: Any, *args: Any, **kwargs: Any) -> list[evaluation.VisitedEpisode]:
+        episodes = visited(env, *args, **kwargs)
+        kept = dict(states=np.concatenate([e.states for e in episodes]).astype(np.float32),
+                    lengths=np.array([len(e.states) for e in episodes]), returns=np.array([e.ret for e in episodes]))
         if isinstance(env, CrossDomainTransferWrapper):
             member = env.maps.config.seed
             k = counters[member] = counters.get(member, -1) + 1
             folder = dump / f"seed{member}"
             folder.mkdir(parents=True, exist_ok=True)
-            np.savez_compressed(folder / f"ck{k:02d}.npz", states=states.astype(np.float32), lengths=lengths, returns=returns)
+            np.savez_compressed(folder / f"ck{k:02d}.npz", **kept)
             env.maps.save(folder / f"ck{k:02d}.pt")
         else:
             dump.mkdir(parents=True, exist_ok=True)
-            np.savez_compressed(dump / "source.npz", states=states.astype(np.float32), lengths=lengths, returns=returns)
-        return states
+            np.savez_compressed(dump / "source.npz", **kept)
+        return episodes
 
-    original, evaluation.visited_states = evaluation.visited_states, visited_states  # _realism_scores imports it when it runs
+    evaluation.visited_episodes = visited_episodes  # the realism scores' rollouts, source and translated, all go through it
     try:
         return cli.main(argv)
     finally:
-        evaluation.visited_states = original
+        evaluation.visited_episodes = visited
+
+
+#: the source references studied (SelectionConfig.realism_reference)
+REFERENCES = ("all", "typical")
 
 
 def _episodes(npz: Any, n: int) -> np.ndarray:
     """The states of the first ``n`` episodes of a recorded rollout."""
     return np.asarray(npz["states"][: int(np.sum(npz["lengths"][:n]))], dtype=np.float64)
+
+
+def _reference(source: Any, n: int, reference: str) -> np.ndarray:
+    """The source policy's states of its first ``n`` recorded episodes, as ``selection.realism_reference`` keeps them."""
+    bounds = np.concatenate([[0], np.cumsum(source["lengths"][:n])])
+    keep = evaluation.typical_episodes(source["returns"][:n]) if reference == "typical" else np.ones(n, dtype=bool)
+    return np.concatenate([np.asarray(source["states"][a:b], dtype=np.float64) for a, b, k in zip(bounds[:-1], bounds[1:], keep) if k])
 
 
 def per_episode_median(translated: np.ndarray, lengths: np.ndarray, source: np.ndarray, drop: list[int] | None) -> float:
@@ -128,7 +132,8 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
     for folder in sorted(dump.glob("seed*"), key=lambda p: int(p.name[4:])):
         seed = int(folder.name[4:])
         result = json.loads((run / f"seed{seed}" / "results.json").read_text())
-        drop = json.loads((run / f"seed{seed}" / "config.json").read_text())["selection"]["realism_drop"] or None
+        config = json.loads((run / f"seed{seed}" / "config.json").read_text())
+        drop = config["selection"]["realism_drop"] or None
         checkpoints = result["checkpoints"]
         rollouts = [np.load(folder / f"ck{k:02d}.npz") for k in range(len(checkpoints))]
         label = np.array([-c["scores"]["target-return"] for c in checkpoints])
@@ -145,14 +150,15 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
             policy = policy or zoo.load_policy(morphtransfer_envs.get_pair(result["pair"]).source_id)
             maps = [load_maps(folder / f"ck{k:02d}.pt") for k in range(len(checkpoints))]
             every["closed-loop"] = lambda t, lengths, s, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
+        run_reference = config["selection"].get("realism_reference", "all")
         for name, form in every.items():
-            for n in episode_counts:
-                src = _episodes(source, n)
+            for n, reference in itertools.product(episode_counts, REFERENCES if name != "closed-loop" else ("all",)):
+                src = _reference(source, n, reference)
                 scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, k) for k, r in enumerate(rollouts)])
-                if name == "realism" and n == full:  # the dump lines up with the run's checkpoints
+                if name == "realism" and n == full and reference == run_reference:  # the dump lines up with the run's checkpoints
                     row["recorded_matches"] = bool(np.allclose(scores, recorded, rtol=1e-4))
                 pick = int(np.argmin(scores))
-                row["forms"][f"{name}@{n}"] = {"scores": scores.tolist(), "spearman_label": float(spearmanr(scores, label)[0]),
+                row["forms"][f"{name}@{n}" + (", typical source" if reference == "typical" else "")] = {"scores": scores.tolist(), "spearman_label": float(spearmanr(scores, label)[0]),
                                                "spearman_own": float(spearmanr(scores, own)[0]),
                                                "pick": pick, "pick_step": checkpoints[pick]["step"], "pick_label": float(label[pick])}
         if evaluate:

@@ -148,6 +148,8 @@ def _identity(full: TransferConfig) -> dict[str, Any]:
     config = json.loads(json.dumps(to_dict(full), default=str))
     if not {*REALISM_CRITERIA, "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
         config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
+    elif full.selection.realism_reference == "all":  # the source's every episode: the key of runs made before the option
+        del config["selection"]["realism_reference"]
     if not full.selection.record:  # nothing recorded: the key of runs made before the option existed
         del config["selection"]["record"]
     if not full.rounds.rounds:  # no policy-data rounds: likewise

@@ -29,6 +29,8 @@ SELECTION_CRITERIA = ("unpaired", "realism", "realism-nearest", "closed-loop", "
 ROLLOUT_CRITERIA = ("realism", "realism-nearest", "closed-loop", "target-return")
 #: Those of them that compare the translated states with the source policy's own (they need the source env too).
 REALISM_CRITERIA = ("realism", "realism-nearest")
+#: which of the source policy's own episodes state realism compares translations with (SelectionConfig.realism_reference)
+REALISM_REFERENCES = ("all", "typical")
 
 
 def from_dict(cls: type[T], data: dict[str, Any], where: str = "") -> T:
@@ -403,6 +405,12 @@ class SelectionConfig:
     of the transferred source policy in the target env: the public code's behaviour,
     an oracle that uses target rewards, reported as such); or ``"last"``.
 
+    ``realism_reference``: which of the source policy's ``realism_episodes`` own episodes the
+    translated states are compared with: ``"all"``, or ``"typical"``, those whose source
+    return is not a low outlier (:func:`morphtransfer.evaluation.typical_episodes`: an
+    episode where the source policy itself failed, as an ant that tipped over, is no picture
+    of what a good transfer looks like). It reads the source's rewards, never the target's.
+
     ``record``: further criteria scored at every checkpoint beside ``criterion`` and kept
     in the fit report's history (``scores``), choosing nothing: for studying how well a
     reward-free score predicts the target return over checkpoints. Recording
@@ -413,6 +421,7 @@ class SelectionConfig:
     target_return_episodes: int = 3
     realism_episodes: int = 2
     realism_drop: list[int] = field(default_factory=list)
+    realism_reference: str = "all"
     record: list[str] = field(default_factory=list)
 
     @property
@@ -430,6 +439,7 @@ class SelectionConfig:
         _check_range("selection.realism_episodes", self.realism_episodes, 1)
         for i in self.realism_drop:
             _check_range("selection.realism_drop", i, 0)
+        _check_choice("selection.realism_reference", self.realism_reference, REALISM_REFERENCES)
 
 
 @dataclass

@@ -15,12 +15,14 @@ and one G/H call per step for all of them. Episode ``k`` is reset with seed
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import gymnasium as gym
 import numpy as np
 import torch
 from tqdm.auto import tqdm
+
+from morphtransfer.config import REALISM_REFERENCES
 
 
 class Policy(Protocol):
@@ -216,21 +218,67 @@ def success_rate(records: Sequence[dict[str, Any]]) -> dict[str, float]:
     return {"success_rate": float(np.mean(flags))} if flags and len(flags) == len(records) else {}
 
 
+class VisitedEpisode(NamedTuple):
+    """One episode of a policy: every observation it saw, ``[steps, dim]``, and the episode's return."""
+
+    states: np.ndarray
+    ret: float
+
+
+def visited_episodes(env: gym.Env, policy: Policy, episodes: int = 2, seed: int = 0, deterministic: bool = True,
+                     num_envs: int = 1, make_env: Callable[[], gym.Env] | None = None) -> list[VisitedEpisode]:
+    """Each of ``episodes`` episodes of ``policy`` in ``env``, in episode order (episode ``k`` from seed ``seed + k``).
+
+    Through a :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` the states are the
+    translated states G(y_t) of the transferred policy's rollouts, and the return is the
+    target's: callers that must not read target rewards use the states alone.
+    """
+    seen: list[list[np.ndarray]] = [[] for _ in range(episodes)]
+
+    def act(obs: np.ndarray, ks: list[int], _: list[gym.Env]) -> tuple[np.ndarray, None]:
+        for row, k in enumerate(ks):
+            seen[k].append(np.asarray(obs[row], dtype=np.float64))
+        return predict_batch(policy, obs, deterministic), None
+
+    records = run_episodes(env_copies(env, min(num_envs, episodes), make_env), act, episodes, seed)
+    return [VisitedEpisode(np.stack(states), r["return"]) for states, r in zip(seen, records)]
+
+
 def visited_states(env: gym.Env, policy: Policy, episodes: int = 2, seed: int = 0, deterministic: bool = True,
                    num_envs: int = 1, make_env: Callable[[], gym.Env] | None = None) -> np.ndarray:
-    """Every observation ``policy`` sees in ``episodes`` episodes of ``env``, stacked ``[steps, dim]``.
+    """Every observation ``policy`` sees in ``episodes`` episodes of ``env``, stacked ``[steps, dim]`` in episode order.
 
     Through a :class:`~morphtransfer.wrapper.CrossDomainTransferWrapper` these are the
     translated states G(y_t) of the transferred policy's rollouts.
     """
-    seen: list[np.ndarray] = []
+    return np.concatenate([e.states for e in visited_episodes(env, policy, episodes, seed, deterministic, num_envs, make_env)])
 
-    def act(obs: np.ndarray, _: list[int], __: list[gym.Env]) -> tuple[np.ndarray, None]:
-        seen.append(np.asarray(obs, dtype=np.float64))
-        return predict_batch(policy, obs, deterministic), None
 
-    run_episodes(env_copies(env, min(num_envs, episodes), make_env), act, episodes, seed)
-    return np.concatenate(seen)
+def typical_episodes(returns: Sequence[float], spread: float = 3.0) -> np.ndarray:
+    """Which episodes are not low outliers: return ``>= median - spread * 1.4826 * MAD`` (a robust ``spread`` sigmas).
+
+    The source policy's own episodes where it failed at its task (an ant that tipped over and
+    lay for the rest of the episode) are not what its translated states should look like.
+    """
+    r = np.asarray(returns, dtype=np.float64)
+    if r.ndim != 1 or not len(r) or not np.isfinite(r).all():
+        raise ValueError(f"returns must be a non-empty list of finite numbers, got {returns!r}")
+    median = np.median(r)
+    return r >= median - spread * 1.4826 * np.median(np.abs(r - median))
+
+
+def source_reference(env: gym.Env, policy: Policy, episodes: int, seed: int, reference: str = "all") -> np.ndarray:
+    """The source policy's own states in its own robot, ``[steps, dim]``: what translated states should look like.
+
+    ``reference``: ``"all"`` (every one of ``episodes`` episodes) or ``"typical"`` (those
+    :func:`typical_episodes` keeps by their source return: the source's own reward, which a
+    transfer may read; no target reward enters).
+    """
+    if reference not in REALISM_REFERENCES:
+        raise ValueError(f"reference must be one of {REALISM_REFERENCES}, got {reference!r}")
+    own = visited_episodes(env, policy, episodes, seed)
+    keep = typical_episodes([e.ret for e in own]) if reference == "typical" else np.ones(len(own), dtype=bool)
+    return np.concatenate([e.states for e, k in zip(own, keep) if k])
 
 
 def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | Sequence[int] | None = None, min_std: float = 1e-6) -> float:

@@ -755,14 +755,14 @@ def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, tar
 def _realism_scores(config: TransferConfig, policy: Any, source_env: gym.Env, target_env: gym.Env,
                     criteria: Sequence[str]) -> Callable[[Any], dict[str, float]]:
     """``maps -> {criterion: score}``: :func:`realism_scorer` for several distances, from one rollout of each maps."""
-    from morphtransfer.evaluation import REALISM_MEASURES, visited_states
+    from morphtransfer.evaluation import REALISM_MEASURES, source_reference, visited_states
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
     for criterion in criteria:
         if criterion not in REALISM_MEASURES:
             raise ValueError(f"realism criterion {criterion!r} is not one of {sorted(REALISM_MEASURES)}")
     sel, seed = config.selection, rollout_seed_of(config)
-    source_states = visited_states(source_env, policy, episodes=sel.realism_episodes, seed=seed)  # once: what translations should look like
+    source_states = source_reference(source_env, policy, sel.realism_episodes, seed, sel.realism_reference)  # once: what translations should look like
 
     def scores(maps: Any) -> dict[str, float]:
         translated = visited_states(CrossDomainTransferWrapper(target_env, maps), policy, episodes=sel.realism_episodes, seed=seed)

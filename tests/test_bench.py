@@ -482,12 +482,12 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     sys.path.insert(0, str(SMOKE.parent))
     from realism_study import analyse, record
 
-    original = evaluation.visited_states
+    original = evaluation.visited_episodes
     sets = [arg for item in [*TINY, "eval.episodes=2", "selection.realism_episodes=3", "selection.record=[realism,target-return]"]
             for arg in ("--set", item)]
     dump, run = tmp_path / "dump", tmp_path / "run"
     assert record(dump, ["transfer", "pointmass-linear", "--seeds", "0-1", "--out", str(run), *sets]) == 0
-    assert evaluation.visited_states is original  # put back for whatever runs next
+    assert evaluation.visited_episodes is original  # put back for whatever runs next
     for seed in (0, 1):
         checkpoints = json.loads((run / f"seed{seed}" / "results.json").read_text())["checkpoints"]
         kept = [np.load(dump / f"seed{seed}" / f"ck{k:02d}.npz") for k in range(len(checkpoints))]
@@ -500,7 +500,8 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     n, m = first["lengths"][0], source["lengths"][0]  # the first checkpoint's realism on one episode, by hand
     by_hand = evaluation.state_realism(first["states"][:n].astype(np.float64), source["states"][:m].astype(np.float64))
     forms = study["per_seed"][0]["forms"]
-    assert set(forms) == {f"{f}@{k}" for f in ("realism", "realism-nearest", "realism-episode-median", "closed-loop") for k in (1, 3)}
+    assert set(forms) == {f"{f}@{k}{ref}" for f in ("realism", "realism-nearest", "realism-episode-median") for k in (1, 3)
+                          for ref in ("", ", typical source")} | {"closed-loop@1", "closed-loop@3"}
     assert forms["realism@1"]["scores"][0] == pytest.approx(by_hand)
     assert forms["realism-episode-median@1"]["scores"][0] == pytest.approx(by_hand)  # the median of one episode is itself
     # the closed-loop error of the kept episodes is the one a rollout of those maps measures

@@ -149,14 +149,58 @@ def test_realism_selection_keeps_the_checkpoint_with_the_most_realistic_rollouts
     assert again == pytest.approx(selection["best_realism"], rel=1e-5)
 
 
+def test_typical_episodes_leave_out_low_outliers_by_hand():
+    from morphtransfer.evaluation import typical_episodes
+
+    # median 10, absolute deviations 0, 1, 1, 0, 60: MAD 1, so the cut is 10 - 3 * 1.4826 = 5.55
+    assert typical_episodes([10.0, 11.0, 9.0, 10.0, -50.0]).tolist() == [True, True, True, True, False]
+    assert typical_episodes([10.0, 11.0, 9.0, 10.0, -50.0], spread=0.5).tolist() == [True, True, False, True, False]  # cut 9.26
+    assert typical_episodes([3.0, 3.0]).tolist() == [True, True]  # no spread: nothing is an outlier
+    assert typical_episodes([1e6, 10.0, 11.0]).tolist() == [True, True, True]  # only low returns are left out
+    for bad in ([], [1.0, float("nan")]):
+        with pytest.raises(ValueError, match="finite"):
+            typical_episodes(bad)
+
+
+def test_the_typical_source_reference_keeps_the_episodes_where_the_source_policy_did_its_task(monkeypatch):
+    from morphtransfer import evaluation
+    from morphtransfer.config import SelectionConfig
+
+    episodes = [evaluation.VisitedEpisode(np.full((3, 2), float(k)), ret) for k, ret in enumerate([10.0, 11.0, -50.0, 9.0])]
+    monkeypatch.setattr(evaluation, "visited_episodes", lambda env, policy, n, seed: episodes[:n])
+    assert evaluation.source_reference(None, None, 4, 0, "all")[:, 0].tolist() == [0.0] * 3 + [1.0] * 3 + [2.0] * 3 + [3.0] * 3
+    assert evaluation.source_reference(None, None, 4, 0, "typical")[:, 0].tolist() == [0.0] * 3 + [1.0] * 3 + [3.0] * 3
+    with pytest.raises(ValueError, match="reference must be one of"):
+        evaluation.source_reference(None, None, 4, 0, "best")
+    with pytest.raises(ValueError, match="selection.realism_reference"):
+        SelectionConfig(realism_reference="best")
+
+
+def test_realism_selection_compares_with_the_reference_it_is_given(monkeypatch):
+    """selection.realism_reference=typical: each checkpoint's realism is against the source episodes typical_episodes keeps."""
+    from morphtransfer import evaluation
+    from morphtransfer.maps import fit
+
+    monkeypatch.setattr(evaluation, "typical_episodes", lambda returns: np.arange(len(returns)) > 0)  # the first one left out
+    config = tiny_config("selection.criterion=realism", "selection.realism_episodes=2", "selection.realism_reference=typical")
+    policy = PointMassController()
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=policy, progress=False)
+    seed = config.eval.seed + 7919
+    translated = evaluation.visited_states(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, episodes=2, seed=seed)
+    second = evaluation.visited_states(gym.make(SOURCE_ID), policy, episodes=1, seed=seed + 1)
+    both = evaluation.visited_states(gym.make(SOURCE_ID), policy, episodes=2, seed=seed)
+    assert report.selection["best_realism"] == pytest.approx(evaluation.state_realism(translated, second), rel=1e-5)
+    assert report.selection["best_realism"] != pytest.approx(evaluation.state_realism(translated, both), rel=1e-3)
+
+
 def test_realism_criteria_share_one_rollout_per_checkpoint(monkeypatch):
     """realism and realism-nearest scored together roll the transferred policy out once per checkpoint, not once each."""
     from morphtransfer import evaluation
     from morphtransfer.maps import fit
 
     rollouts = []
-    visited = evaluation.visited_states
-    monkeypatch.setattr(evaluation, "visited_states", lambda env, *a, **kw: rollouts.append(env) or visited(env, *a, **kw))
+    visited = evaluation.visited_episodes
+    monkeypatch.setattr(evaluation, "visited_episodes", lambda env, *a, **kw: rollouts.append(env) or visited(env, *a, **kw))
     config = tiny_config("selection.criterion=realism", "selection.record=[realism-nearest]", "selection.realism_episodes=1")
     _, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=PointMassController(), progress=False)
     checkpoints = [h for h in report.history if "selection_score" in h]
