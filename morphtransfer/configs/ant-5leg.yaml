@@ -3,9 +3,9 @@
 pair: ant-5leg
 # dcc-table (DCC's state map, the table below kept as the action maps), with the torso's and
 # the stock bodies' entries shared and leg 5 held, is this pair's best reward-free recipe
-# measured at full scale: seeds 0-4, 1452.8 / 1544.4 / 1615.5 / 1408.9 / 1372.3, 1478.8 +- 89.3
-# (47-56% of the oracle, every seed past holding still's 992.4; results/README.md, "The torso
-# shared, read off the models"), against 736.8 +- 73.8 for the public code's ECC recipe
+# measured at full scale: seeds 0-4, 1343.7 / 1544.4 / 1554.3 / 1477.5 / 1350.5, 1454.1 +- 91.3
+# with the selection below (46-54% of the oracle, every seed past holding still's 992.4;
+# results/README.md, "The ant's realism, over more episodes"), against 736.8 +- 73.8 for the public code's ECC recipe
 # (results/bench/table1/, which keeps the settings below as they were: every entry learned,
 # leg 5 copying leg 3).
 method: dcc-table
@@ -28,12 +28,13 @@ action_prior:
 # datasets alone needs the lists: `morphtransfer pairing ant-5leg` prints them.
 shared_state:
   derive: root+bodies
-# State realism chooses the checkpoint: on this recipe's five seeds its picks evaluate to 1452.8 /
-# 1544.4 / 1615.5 / 1408.9 / 1372.3, 1478.8 +- 89.3, against 1431.5 +- 105.2 for the held-out cycle
-# terms (unpaired), and it ranks a seed's checkpoints better (Spearman -0.57 within a seed against
-# -0.48; results/README.md, "The ant's checkpoints, every score evaluated"). It leaves out the torso's
-# x and y (observation dims 0, 1), which drift with the distance travelled and which the source
-# policy does not see.
+# Nearest-state realism over 10 rollout episodes chooses the checkpoint. On this recipe's five seeds (one fit,
+# every score recorded; results/README.md, "The ant's realism, over more episodes") its picks evaluate to 1343.7 /
+# 1544.4 / 1554.3 / 1477.5 / 1350.5, 1454.1 +- 91.3, level with per-dim realism over 2 episodes (1478.8 +- 89.3) and the
+# held-out cycle terms (1431.5 +- 105.2), and it ranks a seed's checkpoints best: Spearman -0.67 with the recorded
+# 3-episode return (-0.57 and -0.48), -0.82 with the return of its own 10 episodes. It leaves out the torso's x and y
+# (observation dims 0, 1), which drift with the distance travelled and which the source policy does not see.
 selection:
-  criterion: realism
+  criterion: realism-nearest
+  realism_episodes: 10
   realism_drop: [0, 1]
