@@ -33,6 +33,7 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from morphtransfer import evaluation
+from morphtransfer.config import REALISM_REFERENCES
 
 
 def record(dump: Path, argv: list[str]) -> int:
@@ -64,10 +65,6 @@ def record(dump: Path, argv: list[str]) -> int:
         return cli.main(argv)
     finally:
         evaluation.visited_episodes = visited
-
-
-#: the source references studied (SelectionConfig.realism_reference)
-REFERENCES = ("all", "typical")
 
 
 def _episodes(npz: Any, n: int) -> np.ndarray:
@@ -152,7 +149,7 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
             every["closed-loop"] = lambda t, lengths, s, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
         run_reference = config["selection"].get("realism_reference", "all")
         for name, form in every.items():
-            for n, reference in itertools.product(episode_counts, REFERENCES if name != "closed-loop" else ("all",)):
+            for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name != "closed-loop" else ("all",)):
                 src = _reference(source, n, reference)
                 scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, k) for k, r in enumerate(rollouts)])
                 if name == "realism" and n == full and reference == run_reference:  # the dump lines up with the run's checkpoints
