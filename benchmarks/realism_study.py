@@ -74,36 +74,30 @@ def _episodes(npz: Any, n: int) -> np.ndarray:
 
 def _reference(source: Any, n: int, reference: str) -> np.ndarray:
     """The source policy's states of its first ``n`` recorded episodes, as ``selection.realism_reference`` keeps them."""
-    bounds = np.concatenate([[0], np.cumsum(source["lengths"][:n])])
     keep = evaluation.typical_episodes(source["returns"][:n]) if reference == "typical" else np.ones(n, dtype=bool)
-    return np.concatenate([np.asarray(source["states"][a:b], dtype=np.float64) for a, b, k in zip(bounds[:-1], bounds[1:], keep) if k])
+    return np.concatenate([np.asarray(source["states"][a:b], dtype=np.float64) for (a, b), k in zip(_bounds(source["lengths"][:n]), keep) if k])
 
 
 def per_episode_median(translated: np.ndarray, lengths: np.ndarray, source: np.ndarray, drop: list[int] | None) -> float:
     """The median over episodes of each episode's state realism: one episode gone wrong moves it little."""
-    bounds = np.concatenate([[0], np.cumsum(lengths)])
-    return float(np.median([evaluation.state_realism(translated[a:b], source, drop=drop) for a, b in zip(bounds[:-1], bounds[1:])]))
+    return float(np.median([evaluation.state_realism(translated[a:b], source, drop=drop) for a, b in _bounds(lengths)]))
+
+
+def _bounds(lengths: np.ndarray) -> list[tuple[int, int]]:
+    """Each episode's ``(start, end)`` rows in its rollout's stacked states."""
+    ends = np.cumsum(lengths)
+    return list(zip(np.concatenate([[0], ends[:-1]]).tolist(), ends.tolist()))
 
 
 def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndarray) -> float:
-    """The closed-loop effect error of kept episodes (as :func:`morphtransfer.pairing.closed_loop_effect_error` reads a
-    rollout): the source's inverse model, or its forward model where a method trains none, on each translated
-    transition (G(y_t), a_t = pi(G(y_t)), G(y_t+1)), within episodes."""
-    import torch
+    """The closed-loop effect error of kept episodes (:func:`morphtransfer.pairing.transition_effect_error` of each
+    translated transition (G(y_t), a_t = pi(G(y_t)), G(y_t+1)) within an episode)."""
+    from morphtransfer.pairing import transition_effect_error
 
-    norm = maps.source_normalizer
-    bounds = np.concatenate([[0], np.cumsum(lengths)])
     x = translated.astype(np.float32)
     a = evaluation.predict_batch(policy, x, True).astype(np.float32)
-    first = np.concatenate([np.arange(b0, b1 - 1) for b0, b1 in zip(bounds[:-1], bounds[1:])])
-    as_t = lambda v: torch.as_tensor((v - norm.mean) / norm.std, dtype=torch.float32)[None]  # noqa: E731
-    with torch.no_grad():
-        if maps.method.inverse_models:
-            read, _ = maps.model.inv_X(as_t(x[first]), as_t(x[first + 1]))
-            box = maps.action_space.high - maps.action_space.low
-            return float(np.mean(np.abs(read[0].numpy() - a[first]) / box))
-        predicted = maps.model.T_X(as_t(x[first]), torch.as_tensor(a[first])[None])
-        return float(torch.mean(torch.abs(predicted - as_t(x[first + 1]))))
+    first = np.concatenate([np.arange(start, end - 1) for start, end in _bounds(lengths)])
+    return transition_effect_error(maps, x[first], x[first + 1], a[first])
 
 
 Form = Callable[[np.ndarray, np.ndarray, np.ndarray, int], float]
@@ -138,7 +132,6 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
         row: dict[str, Any] = {"seed": seed, "checkpoints": len(checkpoints), "best_label": float(label.max()),
                                "episodes_recorded": int(len(rollouts[0]["lengths"])), "forms": {}}
         recorded = np.array([c["scores"]["realism"] for c in checkpoints])
-        full = int(len(rollouts[0]["lengths"]))
         every = forms(drop)
         if with_closed_loop:
             import morphtransfer_envs
@@ -152,12 +145,13 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
             for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name != "closed-loop" else ("all",)):
                 src = _reference(source, n, reference)
                 scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, k) for k, r in enumerate(rollouts)])
-                if name == "realism" and n == full and reference == run_reference:  # the dump lines up with the run's checkpoints
+                if name == "realism" and n == row["episodes_recorded"] and reference == run_reference:  # the dump lines up with the run's checkpoints
                     row["recorded_matches"] = bool(np.allclose(scores, recorded, rtol=1e-4))
                 pick = int(np.argmin(scores))
-                row["forms"][f"{name}@{n}" + (", typical source" if reference == "typical" else "")] = {"scores": scores.tolist(), "spearman_label": float(spearmanr(scores, label)[0]),
-                                               "spearman_own": float(spearmanr(scores, own)[0]),
-                                               "pick": pick, "pick_step": checkpoints[pick]["step"], "pick_label": float(label[pick])}
+                key = f"{name}@{n}" + (", typical source" if reference == "typical" else "")
+                row["forms"][key] = {"scores": scores.tolist(), "spearman_label": float(spearmanr(scores, label)[0]),
+                                     "spearman_own": float(spearmanr(scores, own)[0]),
+                                     "pick": pick, "pick_step": checkpoints[pick]["step"], "pick_label": float(label[pick])}
         if evaluate:
             row["evaluated"] = _evaluate_picks(folder, result, row["forms"])
         out["per_seed"].append(row)

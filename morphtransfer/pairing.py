@@ -579,7 +579,6 @@ def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: 
     states (0: the translated transition is the one the source would have made). Scores
     of the two kinds are on different scales: compare them within a method.
     """
-    import torch
 
     from morphtransfer.evaluation import env_copies, predict_batch, run_episodes
 
@@ -600,6 +599,13 @@ def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: 
         a_t += acts[:-1]
     if not x_t:
         raise ValueError("the transferred episodes were too short to read any transition")
+    return transition_effect_error(maps, np.asarray(x_t), np.asarray(x_next), np.asarray(a_t))
+
+
+def transition_effect_error(maps: Any, x_t: np.ndarray, x_next: np.ndarray, a_t: np.ndarray) -> float:
+    """:func:`closed_loop_effect_error` of given translated transitions ``(G(y_t), a_t, G(y_t+1))``, each ``[n, dim]``."""
+    import torch
+
     norm = maps.source_normalizer
     as_t = lambda v: torch.as_tensor((np.asarray(v, np.float32) - norm.mean) / norm.std)[None]  # noqa: E731
     method = getattr(maps, "method", None)
@@ -863,7 +869,7 @@ def search_blends(maps: Any, policy: Any, source_env: Any, target_env: Any, moto
     return with_action_prior(maps, search.prior), search
 
 
-__all__ = ["BLEND_BEAM", "BLEND_CANDIDATE_LIMIT", "BLEND_STRATEGIES", "BLEND_SWEEP_LIMIT", "BLEND_SWEEPS", "BLEND_VALUES", "BlendSearch", "DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error",
+__all__ = ["BLEND_BEAM", "BLEND_CANDIDATE_LIMIT", "BLEND_STRATEGIES", "BLEND_SWEEP_LIMIT", "BLEND_SWEEPS", "BLEND_VALUES", "BlendSearch", "DerivedPairing", "DiscoveredPairing", "Match", "Motor", "align", "candidate_pairings", "chain_cost", "closed_loop_effect_error", "transition_effect_error",
            "blend_candidates", "blend_held", "blend_strategy", "blended", "check_held_blend", "derive_action_prior", "discover_action_prior", "given_blend", "held_motors",
            "motor_cost", "motor_model", "motors", "mujoco_model", "open_candidate_count", "open_candidates",
            "search_blends", "search_rows", "with_action_prior"]
