@@ -72,15 +72,37 @@ def _episodes(npz: Any, n: int) -> np.ndarray:
     return np.asarray(npz["states"][: int(np.sum(npz["lengths"][:n]))], dtype=np.float64)
 
 
-def _reference(source: Any, n: int, reference: str) -> np.ndarray:
-    """The source policy's states of its first ``n`` recorded episodes, as ``selection.realism_reference`` keeps them."""
+def _reference(source: Any, n: int, reference: str) -> tuple[np.ndarray, np.ndarray]:
+    """The source policy's states of its first ``n`` recorded episodes, as ``selection.realism_reference`` keeps them,
+    and those episodes' lengths."""
     keep = evaluation.typical_episodes(source["returns"][:n]) if reference == "typical" else np.ones(n, dtype=bool)
-    return np.concatenate([np.asarray(source["states"][a:b], dtype=np.float64) for (a, b), k in zip(_bounds(source["lengths"][:n]), keep) if k])
+    bounds = [(a, b) for (a, b), k in zip(_bounds(source["lengths"][:n]), keep) if k]
+    return np.concatenate([np.asarray(source["states"][a:b], dtype=np.float64) for a, b in bounds]), np.array([b - a for a, b in bounds])
 
 
 def per_episode_median(translated: np.ndarray, lengths: np.ndarray, source: np.ndarray, drop: list[int] | None) -> float:
     """The median over episodes of each episode's state realism: one episode gone wrong moves it little."""
     return float(np.median([evaluation.state_realism(translated[a:b], source, drop=drop) for a, b in _bounds(lengths)]))
+
+
+def transition_realism(translated: np.ndarray, lengths: np.ndarray, source: np.ndarray, source_lengths: np.ndarray,
+                       drop: list[int] | None) -> float:
+    """:func:`~morphtransfer.evaluation.nearest_state_realism` of within-episode transitions ``[x_t, x_t+1]`` rather
+    than states: a gait's direction of travel through its states as well as the states."""
+    dims = translated.shape[1]
+    both = None if drop is None else [*drop, *(d + dims for d in drop)]
+    return evaluation.nearest_state_realism(_transitions(translated, lengths), _transitions(source, source_lengths), drop=both)
+
+
+def _first_steps(lengths: np.ndarray) -> np.ndarray:
+    """The rows of every step but each episode's last: the ``t`` of each within-episode transition."""
+    return np.concatenate([np.arange(start, end - 1) for start, end in _bounds(lengths)])
+
+
+def _transitions(states: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Each within-episode transition as one row ``[x_t, x_t+1]``."""
+    first = _first_steps(lengths)
+    return np.concatenate([states[first], states[first + 1]], axis=1)
 
 
 def _bounds(lengths: np.ndarray) -> list[tuple[int, int]]:
@@ -96,19 +118,20 @@ def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndar
 
     x = translated.astype(np.float32)
     a = evaluation.predict_batch(policy, x, True).astype(np.float32)
-    first = np.concatenate([np.arange(start, end - 1) for start, end in _bounds(lengths)])
-    return transition_effect_error(maps, x[first], x[first + 1], a[first])
+    pairs = _transitions(x, lengths)
+    return transition_effect_error(maps, pairs[:, : x.shape[1]], pairs[:, x.shape[1]:], a[_first_steps(lengths)])
 
 
-Form = Callable[[np.ndarray, np.ndarray, np.ndarray, int], float]
+Form = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int], float]
 
 
 def forms(drop: list[int] | None) -> dict[str, Form]:
-    """Each realism form studied: ``(translated, lengths, source, checkpoint) -> score``."""
+    """Each realism form studied: ``(translated, lengths, source, source_lengths, checkpoint) -> score``."""
     return {
-        "realism": lambda t, lengths, s, k: evaluation.state_realism(t, s, drop=drop),
-        "realism-nearest": lambda t, lengths, s, k: evaluation.nearest_state_realism(t, s, drop=drop),
-        "realism-episode-median": lambda t, lengths, s, k: per_episode_median(t, lengths, s, drop),
+        "realism": lambda t, lengths, s, s_lengths, k: evaluation.state_realism(t, s, drop=drop),
+        "realism-nearest": lambda t, lengths, s, s_lengths, k: evaluation.nearest_state_realism(t, s, drop=drop),
+        "realism-nearest-transition": lambda t, lengths, s, s_lengths, k: transition_realism(t, lengths, s, s_lengths, drop),
+        "realism-episode-median": lambda t, lengths, s, s_lengths, k: per_episode_median(t, lengths, s, drop),
     }
 
 
@@ -139,12 +162,12 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
 
             policy = policy or zoo.load_policy(morphtransfer_envs.get_pair(result["pair"]).source_id)
             maps = [load_maps(folder / f"ck{k:02d}.pt") for k in range(len(checkpoints))]
-            every["closed-loop"] = lambda t, lengths, s, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
+            every["closed-loop"] = lambda t, lengths, s, s_lengths, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
         run_reference = config["selection"].get("realism_reference", "all")
         for name, form in every.items():
             for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name != "closed-loop" else ("all",)):
-                src = _reference(source, n, reference)
-                scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, k) for k, r in enumerate(rollouts)])
+                src, src_lengths = _reference(source, n, reference)
+                scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, src_lengths, k) for k, r in enumerate(rollouts)])
                 if name == "realism" and n == row["episodes_recorded"] and reference == run_reference:  # the dump lines up with the run's checkpoints
                     row["recorded_matches"] = bool(np.allclose(scores, recorded, rtol=1e-4))
                 pick = int(np.argmin(scores))

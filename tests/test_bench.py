@@ -500,10 +500,14 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     n, m = first["lengths"][0], source["lengths"][0]  # the first checkpoint's realism on one episode, by hand
     by_hand = evaluation.state_realism(first["states"][:n].astype(np.float64), source["states"][:m].astype(np.float64))
     forms = study["per_seed"][0]["forms"]
-    assert set(forms) == {f"{f}@{k}{ref}" for f in ("realism", "realism-nearest", "realism-episode-median") for k in (1, 3)
-                          for ref in ("", ", typical source")} | {"closed-loop@1", "closed-loop@3"}
+    assert set(forms) == {f"{f}@{k}{ref}" for f in ("realism", "realism-nearest", "realism-nearest-transition", "realism-episode-median")
+                          for k in (1, 3) for ref in ("", ", typical source")} | {"closed-loop@1", "closed-loop@3"}
     assert forms["realism@1"]["scores"][0] == pytest.approx(by_hand)
     assert forms["realism-episode-median@1"]["scores"][0] == pytest.approx(by_hand)  # the median of one episode is itself
+    # transitions: rows [x_t, x_t+1] of one episode each, never across an episode's end
+    t, s = first["states"][:n].astype(np.float64), source["states"][:m].astype(np.float64)
+    pairs = evaluation.nearest_state_realism(np.hstack([t[:-1], t[1:]]), np.hstack([s[:-1], s[1:]]))
+    assert forms["realism-nearest-transition@1"]["scores"][0] == pytest.approx(pairs)
     # the closed-loop error of the kept episodes is the one a rollout of those maps measures
     from morphtransfer import load_maps, zoo
     from morphtransfer.domains import as_domain
