@@ -125,12 +125,20 @@ def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndar
 Form = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int], float]
 
 
-def forms(drop: list[int] | None) -> dict[str, Form]:
+def action_realism(policy: Any, translated: np.ndarray, source: np.ndarray) -> float:
+    """:func:`~morphtransfer.evaluation.nearest_state_realism` of the source policy's actions on the translated states
+    against its actions on its own: whether the policy, reading the translations, acts as it does at home."""
+    act = lambda x: evaluation.predict_batch(policy, x.astype(np.float32), True).astype(np.float64)  # noqa: E731
+    return evaluation.nearest_state_realism(act(translated), act(source))
+
+
+def forms(drop: list[int] | None, policy: Any) -> dict[str, Form]:
     """Each realism form studied: ``(translated, lengths, source, source_lengths, checkpoint) -> score``."""
     return {
         "realism": lambda t, lengths, s, s_lengths, k: evaluation.state_realism(t, s, drop=drop),
         "realism-nearest": lambda t, lengths, s, s_lengths, k: evaluation.nearest_state_realism(t, s, drop=drop),
         "realism-nearest-transition": lambda t, lengths, s, s_lengths, k: transition_realism(t, lengths, s, s_lengths, drop),
+        "realism-nearest-action": lambda t, lengths, s, s_lengths, k: action_realism(policy, t, s),
         "realism-episode-median": lambda t, lengths, s, s_lengths, k: per_episode_median(t, lengths, s, drop),
     }
 
@@ -140,6 +148,9 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
 
     ``with_closed_loop`` adds the closed-loop effect error of the same episodes (each checkpoint's maps loaded, the
     pair's source policy acting)."""
+    import morphtransfer_envs
+    from morphtransfer import load_maps, zoo
+
     source = np.load(dump / "source.npz")
     policy = None
     out: dict[str, Any] = {"run": str(run), "episode_counts": episode_counts, "per_seed": []}
@@ -155,12 +166,9 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
         row: dict[str, Any] = {"seed": seed, "checkpoints": len(checkpoints), "best_label": float(label.max()),
                                "episodes_recorded": int(len(rollouts[0]["lengths"])), "forms": {}}
         recorded = np.array([c["scores"]["realism"] for c in checkpoints])
-        every = forms(drop)
+        policy = policy or zoo.load_policy(morphtransfer_envs.get_pair(result["pair"]).source_id)
+        every = forms(drop, policy)
         if with_closed_loop:
-            import morphtransfer_envs
-            from morphtransfer import load_maps, zoo
-
-            policy = policy or zoo.load_policy(morphtransfer_envs.get_pair(result["pair"]).source_id)
             maps = [load_maps(folder / f"ck{k:02d}.pt") for k in range(len(checkpoints))]
             every["closed-loop"] = lambda t, lengths, s, s_lengths, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
         run_reference = config["selection"].get("realism_reference", "all")

@@ -500,7 +500,8 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     n, m = first["lengths"][0], source["lengths"][0]  # the first checkpoint's realism on one episode, by hand
     by_hand = evaluation.state_realism(first["states"][:n].astype(np.float64), source["states"][:m].astype(np.float64))
     forms = study["per_seed"][0]["forms"]
-    assert set(forms) == {f"{f}@{k}{ref}" for f in ("realism", "realism-nearest", "realism-nearest-transition", "realism-episode-median")
+    assert set(forms) == {f"{f}@{k}{ref}" for f in ("realism", "realism-nearest", "realism-nearest-transition",
+                                                        "realism-nearest-action", "realism-episode-median")
                           for k in (1, 3) for ref in ("", ", typical source")} | {"closed-loop@1", "closed-loop@3"}
     assert forms["realism@1"]["scores"][0] == pytest.approx(by_hand)
     assert forms["realism-episode-median@1"]["scores"][0] == pytest.approx(by_hand)  # the median of one episode is itself
@@ -508,8 +509,13 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     t, s = first["states"][:n].astype(np.float64), source["states"][:m].astype(np.float64)
     pairs = evaluation.nearest_state_realism(np.hstack([t[:-1], t[1:]]), np.hstack([s[:-1], s[1:]]))
     assert forms["realism-nearest-transition@1"]["scores"][0] == pytest.approx(pairs)
+    from morphtransfer import zoo
+
+    policy = zoo.load_policy(morphtransfer_envs.get_pair("pointmass-linear").source_id)
+    acts = [evaluation.predict_batch(policy, x.astype(np.float32), True).astype(np.float64) for x in (t, s)]
+    assert forms["realism-nearest-action@1"]["scores"][0] == pytest.approx(evaluation.nearest_state_realism(*acts))
     # the closed-loop error of the kept episodes is the one a rollout of those maps measures
-    from morphtransfer import load_maps, zoo
+    from morphtransfer import load_maps
     from morphtransfer.domains import as_domain
     from morphtransfer.pairing import closed_loop_effect_error
 
