@@ -122,6 +122,14 @@ def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndar
     return transition_effect_error(maps, pairs[:, : x.shape[1]], pairs[:, x.shape[1]:], a[_first_steps(lengths)])
 
 
+def effect_realism(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndarray, source: np.ndarray,
+                   source_lengths: np.ndarray) -> float:
+    """``|log(e_translated / e_home)|``: the closed-loop effect error of the translated episodes against the same error of
+    the source policy's own transitions in the source (the models read a running robot's transitions worse than random
+    data's, so a transfer that moves as the source policy does is read about as badly as the source policy is at home)."""
+    return float(abs(np.log(closed_loop(maps, policy, translated, lengths) / closed_loop(maps, policy, source, source_lengths))))
+
+
 Form = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int], float]
 
 
@@ -147,7 +155,7 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
     """Every form at every episode count, per seed: Spearman with both labels, the pick, its label and evaluation.
 
     ``with_closed_loop`` adds the closed-loop effect error of the same episodes (each checkpoint's maps loaded, the
-    pair's source policy acting)."""
+    pair's source policy acting), alone and as :func:`effect_realism`."""
     import morphtransfer_envs
     from morphtransfer import load_maps, zoo
 
@@ -171,9 +179,11 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
         if with_closed_loop:
             maps = [load_maps(folder / f"ck{k:02d}.pt") for k in range(len(checkpoints))]
             every["closed-loop"] = lambda t, lengths, s, s_lengths, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
+            every["effect-realism"] = lambda t, lengths, s, s_lengths, k, maps=maps, policy=policy: effect_realism(
+                maps[k], policy, t, lengths, s, s_lengths)
         run_reference = config["selection"].get("realism_reference", "all")
         for name, form in every.items():
-            for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name != "closed-loop" else ("all",)):
+            for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name not in ("closed-loop", "effect-realism") else ("all",)):
                 src, src_lengths = _reference(source, n, reference)
                 scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, src_lengths, k) for k, r in enumerate(rollouts)])
                 if name == "realism" and n == row["episodes_recorded"] and reference == run_reference:  # the dump lines up with the run's checkpoints
@@ -243,7 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("run", type=Path)
     parser.add_argument("--episodes", default="1,2,3,5,10", help="episode counts, comma-separated")
     parser.add_argument("--evaluate", action="store_true", help="evaluate each pick on the run's evaluation episodes")
-    parser.add_argument("--closed-loop", action="store_true", help="add the closed-loop effect error of the same episodes")
+    parser.add_argument("--closed-loop", action="store_true",
+                        help="add the closed-loop effect error of the same episodes, alone and against the source policy's own")
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     study = analyse(args.dump, args.run, [int(n) for n in args.episodes.split(",")], args.evaluate, args.closed_loop)

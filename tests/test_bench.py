@@ -502,7 +502,7 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     forms = study["per_seed"][0]["forms"]
     assert set(forms) == {f"{f}@{k}{ref}" for f in ("realism", "realism-nearest", "realism-nearest-transition",
                                                         "realism-nearest-action", "realism-episode-median")
-                          for k in (1, 3) for ref in ("", ", typical source")} | {"closed-loop@1", "closed-loop@3"}
+                          for k in (1, 3) for ref in ("", ", typical source")} | {f"{f}@{k}" for f in ("closed-loop", "effect-realism") for k in (1, 3)}
     assert forms["realism@1"]["scores"][0] == pytest.approx(by_hand)
     assert forms["realism-episode-median@1"]["scores"][0] == pytest.approx(by_hand)  # the median of one episode is itself
     # transitions: rows [x_t, x_t+1] of one episode each, never across an episode's end
@@ -524,3 +524,11 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     rolled = closed_loop_effect_error(load_maps(dump / "seed0" / "ck00.pt"), as_domain(pair.target_id, "target").make_env("target"),
                                       zoo.load_policy(pair.source_id), episodes=3, seed=config["eval"]["seed"] + 7919)
     assert forms["closed-loop@3"]["scores"][0] == pytest.approx(rolled, rel=1e-5)
+    # effect realism: that error against the one of the source policy's own transitions, read by the same maps
+    from morphtransfer.pairing import transition_effect_error
+
+    maps, home = load_maps(dump / "seed0" / "ck00.pt"), source["states"][:m].astype(np.float32)
+    at_home = transition_effect_error(maps, home[:-1], home[1:], evaluation.predict_batch(policy, home, True)[:-1])
+    translated = closed_loop_effect_error(maps, as_domain(pair.target_id, "target").make_env("target"), policy, episodes=1,
+                                          seed=config["eval"]["seed"] + 7919)
+    assert forms["effect-realism@1"]["scores"][0] == pytest.approx(abs(np.log(translated / at_home)), rel=1e-4)
