@@ -172,6 +172,7 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
         label = np.array([-c["scores"]["target-return"] for c in checkpoints])
         own = np.array([float(np.mean(r["returns"])) for r in rollouts])
         row: dict[str, Any] = {"seed": seed, "checkpoints": len(checkpoints), "best_label": float(label.max()),
+                               "label_episodes": config["selection"]["target_return_episodes"],
                                "episodes_recorded": int(len(rollouts[0]["lengths"])), "forms": {}}
         recorded = np.array([c["scores"]["realism"] for c in checkpoints])
         policy = policy or zoo.load_policy(morphtransfer_envs.get_pair(result["pair"]).source_id)
@@ -221,7 +222,7 @@ def markdown(study: dict[str, Any]) -> str:
     """The study as tables: per form and episode count, Spearman per seed and its mean, and the picks."""
     seeds = study["per_seed"]
     names = list(seeds[0]["forms"])
-    lines = [f"Run: `{study['run']}`; Spearman of each score with the run's 3-episode label (and with the mean return "
+    lines = [f"Run: `{study['run']}`; Spearman of each score with the run's {seeds[0]['label_episodes']}-episode label (and with the mean return "
              f"of all {seeds[0]['episodes_recorded']} recorded episodes), per seed; negative is the wanted sign.", "",
              "| score | " + " | ".join(f"seed {s['seed']}" for s in seeds) + " | mean (label) | mean (own) |" +
              (" evaluated picks, mean ± std |" if "evaluated" in seeds[0] else ""),
