@@ -118,8 +118,8 @@ def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndar
 
     x = translated.astype(np.float32)
     a = evaluation.predict_batch(policy, x, True).astype(np.float32)
-    pairs = _transitions(x, lengths)
-    return transition_effect_error(maps, pairs[:, : x.shape[1]], pairs[:, x.shape[1]:], a[_first_steps(lengths)])
+    first = _first_steps(lengths)
+    return transition_effect_error(maps, x[first], x[first + 1], a[first])
 
 
 def effect_realism(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndarray, source: np.ndarray,
@@ -130,14 +130,16 @@ def effect_realism(maps: Any, policy: Any, translated: np.ndarray, lengths: np.n
     return float(abs(np.log(closed_loop(maps, policy, translated, lengths) / closed_loop(maps, policy, source, source_lengths))))
 
 
-Form = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int], float]
-
-
 def action_realism(policy: Any, translated: np.ndarray, source: np.ndarray) -> float:
     """:func:`~morphtransfer.evaluation.nearest_state_realism` of the source policy's actions on the translated states
     against its actions on its own: whether the policy, reading the translations, acts as it does at home."""
     act = lambda x: evaluation.predict_batch(policy, x.astype(np.float32), True).astype(np.float64)  # noqa: E731
     return evaluation.nearest_state_realism(act(translated), act(source))
+
+
+Form = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int], float]
+#: the forms that read each checkpoint's maps: against every source episode only
+MAPS_FORMS = ("closed-loop", "effect-realism")
 
 
 def forms(drop: list[int] | None, policy: Any) -> dict[str, Form]:
@@ -184,7 +186,7 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
                 maps[k], policy, t, lengths, s, s_lengths)
         run_reference = config["selection"].get("realism_reference", "all")
         for name, form in every.items():
-            for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name not in ("closed-loop", "effect-realism") else ("all",)):
+            for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name not in MAPS_FORMS else ("all",)):
                 src, src_lengths = _reference(source, n, reference)
                 scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, src_lengths, k) for k, r in enumerate(rollouts)])
                 if name == "realism" and n == row["episodes_recorded"] and reference == run_reference:  # the dump lines up with the run's checkpoints
