@@ -122,12 +122,12 @@ def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndar
     return transition_effect_error(maps, x[first], x[first + 1], a[first])
 
 
-def effect_realism(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndarray, source: np.ndarray,
-                   source_lengths: np.ndarray) -> float:
+def effect_realism(translated_error: np.ndarray, home_error: np.ndarray) -> np.ndarray:
     """``|log(e_translated / e_home)|``: the closed-loop effect error of the translated episodes against the same error of
-    the source policy's own transitions in the source (the models read a running robot's transitions worse than random
-    data's, so a transfer that moves as the source policy does is read about as badly as the source policy is at home)."""
-    return float(abs(np.log(closed_loop(maps, policy, translated, lengths) / closed_loop(maps, policy, source, source_lengths))))
+    the source policy's own transitions in the source, read by the same maps (the models read a running robot's
+    transitions worse than random data's, so a transfer that moves as the source policy does is read about as badly as
+    the source policy is at home)."""
+    return np.abs(np.log(np.asarray(translated_error) / np.asarray(home_error)))
 
 
 def action_realism(policy: Any, translated: np.ndarray, source: np.ndarray) -> float:
@@ -138,8 +138,6 @@ def action_realism(policy: Any, translated: np.ndarray, source: np.ndarray) -> f
 
 
 Form = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int], float]
-#: the forms that read each checkpoint's maps: against every source episode only
-MAPS_FORMS = ("closed-loop", "effect-realism")
 
 
 def forms(drop: list[int] | None, policy: Any) -> dict[str, Form]:
@@ -182,24 +180,30 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
         if with_closed_loop:
             maps = [load_maps(folder / f"ck{k:02d}.pt") for k in range(len(checkpoints))]
             every["closed-loop"] = lambda t, lengths, s, s_lengths, k, maps=maps, policy=policy: closed_loop(maps[k], policy, t, lengths)
-            every["effect-realism"] = lambda t, lengths, s, s_lengths, k, maps=maps, policy=policy: effect_realism(
-                maps[k], policy, t, lengths, s, s_lengths)
         run_reference = config["selection"].get("realism_reference", "all")
         for name, form in every.items():
-            for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name not in MAPS_FORMS else ("all",)):
+            for n, reference in itertools.product(episode_counts, REALISM_REFERENCES if name != "closed-loop" else ("all",)):
                 src, src_lengths = _reference(source, n, reference)
                 scores = np.array([form(_episodes(r, n), r["lengths"][:n], src, src_lengths, k) for k, r in enumerate(rollouts)])
                 if name == "realism" and n == row["episodes_recorded"] and reference == run_reference:  # the dump lines up with the run's checkpoints
                     row["recorded_matches"] = bool(np.allclose(scores, recorded, rtol=1e-4))
-                pick = int(np.argmin(scores))
-                key = f"{name}@{n}" + (", typical source" if reference == "typical" else "")
-                row["forms"][key] = {"scores": scores.tolist(), "spearman_label": float(spearmanr(scores, label)[0]),
-                                     "spearman_own": float(spearmanr(scores, own)[0]),
-                                     "pick": pick, "pick_step": checkpoints[pick]["step"], "pick_label": float(label[pick])}
+                row["forms"][f"{name}@{n}" + (", typical source" if reference == "typical" else "")] = _ranked(scores, label, own, checkpoints)
+        if with_closed_loop:  # effect realism: the closed-loop errors above against each maps' reading of the source policy's own
+            for n in episode_counts:
+                home = np.array([closed_loop(m, policy, *_reference(source, n, "all")) for m in maps])
+                scores = effect_realism(row["forms"][f"closed-loop@{n}"]["scores"], home)
+                row["forms"][f"effect-realism@{n}"] = _ranked(scores, label, own, checkpoints)
         if evaluate:
             row["evaluated"] = _evaluate_picks(folder, result, row["forms"])
         out["per_seed"].append(row)
     return out
+
+
+def _ranked(scores: np.ndarray, label: np.ndarray, own: np.ndarray, checkpoints: list[dict[str, Any]]) -> dict[str, Any]:
+    """A form's scores over a seed's checkpoints, their Spearman with both labels, and the checkpoint they pick."""
+    pick = int(np.argmin(scores))
+    return {"scores": scores.tolist(), "spearman_label": float(spearmanr(scores, label)[0]), "spearman_own": float(spearmanr(scores, own)[0]),
+            "pick": pick, "pick_step": checkpoints[pick]["step"], "pick_label": float(label[pick])}
 
 
 def _evaluate_picks(folder: Path, result: dict[str, Any], picks: dict[str, Any]) -> dict[str, float]:

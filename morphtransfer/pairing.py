@@ -579,7 +579,6 @@ def closed_loop_effect_error(maps: Any, target_env: Any, policy: Any, episodes: 
     states (0: the translated transition is the one the source would have made). Scores
     of the two kinds are on different scales: compare them within a method.
     """
-
     from morphtransfer.evaluation import env_copies, predict_batch, run_episodes
 
     envs = env_copies(target_env, min(num_envs, episodes), make_env)
