@@ -130,6 +130,14 @@ def effect_realism(translated_error: np.ndarray, home_error: np.ndarray) -> np.n
     return np.abs(np.log(np.asarray(translated_error) / np.asarray(home_error)))
 
 
+def rank_sum(*scores: Any) -> np.ndarray:
+    """The sum of each score's ranks over the same checkpoints (1 the lowest; ties share their mean rank): scores on
+    different scales weighed alike."""
+    from scipy.stats import rankdata
+
+    return np.sum([rankdata(s) for s in scores], axis=0)
+
+
 def action_realism(policy: Any, translated: np.ndarray, source: np.ndarray) -> float:
     """:func:`~morphtransfer.evaluation.nearest_state_realism` of the source policy's actions on the translated states
     against its actions on its own: whether the policy, reading the translations, acts as it does at home."""
@@ -155,7 +163,8 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
     """Every form at every episode count, per seed: Spearman with both labels, the pick, its label and evaluation.
 
     ``with_closed_loop`` adds the closed-loop effect error of the same episodes (each checkpoint's maps loaded, the
-    pair's source policy acting), alone and as :func:`effect_realism`."""
+    pair's source policy acting), alone, as :func:`effect_realism` and as the :func:`rank_sum` of that and
+    nearest-state realism."""
     import morphtransfer_envs
     from morphtransfer import load_maps, zoo
 
@@ -193,6 +202,8 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
                 home = np.array([closed_loop(m, policy, *_reference(source, n, "all")) for m in maps])
                 scores = effect_realism(row["forms"][f"closed-loop@{n}"]["scores"], home)
                 row["forms"][f"effect-realism@{n}"] = _ranked(scores, label, own, checkpoints)
+                both = rank_sum(scores, row["forms"][f"realism-nearest@{n}"]["scores"])
+                row["forms"][f"effect-realism+realism-nearest@{n}"] = _ranked(both, label, own, checkpoints)
         if evaluate:
             row["evaluated"] = _evaluate_picks(folder, result, row["forms"])
         out["per_seed"].append(row)

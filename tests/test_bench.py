@@ -502,7 +502,8 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     forms = study["per_seed"][0]["forms"]
     assert set(forms) == {f"{f}@{k}{ref}" for f in ("realism", "realism-nearest", "realism-nearest-transition",
                                                         "realism-nearest-action", "realism-episode-median")
-                          for k in (1, 3) for ref in ("", ", typical source")} | {f"{f}@{k}" for f in ("closed-loop", "effect-realism") for k in (1, 3)}
+                          for k in (1, 3) for ref in ("", ", typical source")} | {f"{f}@{k}" for f in ("closed-loop", "effect-realism", "effect-realism+realism-nearest")
+                                                                          for k in (1, 3)}
     assert forms["realism@1"]["scores"][0] == pytest.approx(by_hand)
     assert forms["realism-episode-median@1"]["scores"][0] == pytest.approx(by_hand)  # the median of one episode is itself
     # transitions: rows [x_t, x_t+1] of one episode each, never across an episode's end
@@ -532,3 +533,7 @@ def test_the_realism_study_keeps_each_checkpoints_rollouts_and_rescores_them(tmp
     translated = closed_loop_effect_error(maps, as_domain(pair.target_id, "target").make_env("target"), policy, episodes=1,
                                           seed=config["eval"]["seed"] + 7919)
     assert forms["effect-realism@1"]["scores"][0] == pytest.approx(abs(np.log(translated / at_home)), rel=1e-4)
+    # their rank sum: each checkpoint's rank under one plus its rank under the other
+    effect, nearest = (np.array(forms[f"{f}@3"]["scores"]) for f in ("effect-realism", "realism-nearest"))
+    ranks = lambda v: np.array([np.sum(v < x) + (np.sum(v == x) + 1) / 2 for x in v])  # noqa: E731
+    assert forms["effect-realism+realism-nearest@3"]["scores"] == pytest.approx(ranks(effect) + ranks(nearest))
