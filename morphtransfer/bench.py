@@ -146,7 +146,7 @@ class Run:
 def _identity(full: TransferConfig) -> dict[str, Any]:
     """The config as it identifies a run: settings that change nothing in it left out, in JSON's types."""
     config = json.loads(json.dumps(to_dict(full), default=str))
-    if not {*REALISM_CRITERIA, "closed-loop"} & set(full.selection.scored):  # settings only the rollout criteria read
+    if not {*REALISM_CRITERIA, "closed-loop"} & set(full.selection.computed):  # settings only the rollout criteria read
         config["selection"] = {k: v for k, v in config["selection"].items() if not k.startswith("realism_")}
     elif full.selection.realism_reference == "all":  # the source's every episode: the key of runs made before the option
         del config["selection"]["realism_reference"]
@@ -792,6 +792,10 @@ def table_markdown(spec: BenchSpec, cells: list[dict[str, Any]]) -> str:
              "realism": "realism selection (translated states of target rollouts against the source policy's; no target reward read)",
              "realism-nearest": "nearest-state realism selection (translated states of target rollouts against the source "
                                 "policy's, state by state; no target reward read)",
+             "effect-realism": "effect-realism selection (the closed-loop effect error of target rollouts against the source "
+                               "policy's own; no target reward read)",
+             "effect-realism+realism-nearest": "rank-sum selection (effect realism and nearest-state realism; no target "
+                                               "reward read)",
              "closed-loop": "closed-loop selection (the source inverse model's reading of translated target rollouts against "
                             "the policy's actions; no target reward read)",
              "target-return": "target-return selection (an oracle that reads target rewards, as the paper's numbers)"}

@@ -27,6 +27,7 @@ import gymnasium as gym
 
 import morphtransfer_envs
 from morphtransfer.config import (
+    RANK_SUM_CRITERIA,
     ROLLOUT_CRITERIA,
     TransferConfig,
     dataset_seeds,
@@ -443,8 +444,13 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         criterion = config.selection.criterion
         if criterion in PICKING_CRITERIA and all(s["selection"].get("best_score") is not None for s in summaries):
             # the rollout scores run every seed's maps from the same episode seeds: one reward-free pick over them
-            k = min(range(len(summaries)), key=lambda i: summaries[i]["selection"]["best_score"])
-            over["picked"] = {"by": criterion, "seed": summaries[k]["seed"], "score": summaries[k]["selection"]["best_score"],
+            # (a rank sum ranks within its fit: over the seeds, the ranks of its parts' scores among the seeds)
+            from morphtransfer.training import rank_sum
+
+            score = ([s["selection"]["best_score"] for s in summaries] if criterion not in RANK_SUM_CRITERIA else
+                     rank_sum(*([s["selection"]["parts"][p] for s in summaries] for p in RANK_SUM_CRITERIA[criterion])).tolist())
+            k = min(range(len(summaries)), key=lambda i: score[i])
+            over["picked"] = {"by": criterion, "seed": summaries[k]["seed"], "score": score[k],
                               "return_mean": returns[k], "share_of_random_to_oracle_gap": shares[k],
                               "share_of_oracle": _share_of_oracle(returns[k], baselines)}
         for criterion in summaries[0].get("recorded_picks", {}):

@@ -24,11 +24,15 @@ T = TypeVar("T")
 ADVERSARIAL_LOSSES = ("lsgan", "gan")
 LOSS_REDUCTIONS = ("mean", "sum")
 EFFECT_LOSSES = ("auto", "kl", "l1")
-SELECTION_CRITERIA = ("unpaired", "realism", "realism-nearest", "closed-loop", "target-return", "last")
+SELECTION_CRITERIA = ("unpaired", "realism", "realism-nearest", "effect-realism", "effect-realism+realism-nearest", "closed-loop",
+                      "target-return", "last")
 #: The criteria that run the transferred source policy in the target (they need the policy and the envs).
-ROLLOUT_CRITERIA = ("realism", "realism-nearest", "closed-loop", "target-return")
-#: Those of them that compare the translated states with the source policy's own (they need the source env too).
-REALISM_CRITERIA = ("realism", "realism-nearest")
+ROLLOUT_CRITERIA = ("realism", "realism-nearest", "effect-realism", "effect-realism+realism-nearest", "closed-loop", "target-return")
+#: Those of them that compare the translated rollouts with the source policy's own (they need the source env too).
+REALISM_CRITERIA = ("realism", "realism-nearest", "effect-realism")
+#: The criteria that rank a fit's checkpoints by several scores at once, each one's parts: the sum of a checkpoint's
+#: ranks under each part (lower is better), known once every checkpoint is scored.
+RANK_SUM_CRITERIA = {"effect-realism+realism-nearest": ("effect-realism", "realism-nearest")}
 #: which of the source policy's own episodes state realism compares translations with (SelectionConfig.realism_reference)
 REALISM_REFERENCES = ("all", "typical")
 
@@ -397,7 +401,13 @@ class SelectionConfig:
     coordinates, which drift with the distance travelled); ``"realism-nearest"`` (the same
     rollouts compared state by state: the symmetric nearest-neighbour distance,
     :func:`morphtransfer.evaluation.nearest_state_realism`, which sees how the dims move
-    together and whether the source policy's states are covered); ``"closed-loop"`` (no reward
+    together and whether the source policy's states are covered); ``"effect-realism"`` (the
+    same rollouts' closed-loop effect error against the same maps' error on the source
+    policy's own transitions, :func:`morphtransfer.pairing.effect_realism`: a transfer that
+    moves as the source policy does is read as well, or as badly, as the source policy at
+    home); ``"effect-realism+realism-nearest"`` (the sum of a checkpoint's ranks among the
+    fit's checkpoints under those two, chosen once every checkpoint is scored; among the
+    seeds of a run, ranks among the seeds' choices); ``"closed-loop"`` (no reward
     used: on the same rollouts, how differently the source's inverse model reads the
     translated transitions T^inv_X(G(y_t), G(y_t+1)) from the actions a_t the policy chose;
     for a method with no inverse models, DCC's, its source forward model's error instead,
@@ -426,8 +436,14 @@ class SelectionConfig:
 
     @property
     def scored(self) -> list[str]:
-        """Every criterion computed at a checkpoint: the one that chooses, then those only recorded."""
+        """Every criterion a checkpoint is judged by: the one that chooses, then those only recorded."""
         return [self.criterion, *(c for c in self.record if c != self.criterion)]
+
+    @property
+    def computed(self) -> list[str]:
+        """Every score computed at a checkpoint: :attr:`scored` with each rank sum's parts in its place."""
+        parts = [p for c in self.scored for p in RANK_SUM_CRITERIA.get(c, (c,))]
+        return list(dict.fromkeys(parts))
 
     def __post_init__(self) -> None:
         _check_choice("selection.criterion", self.criterion, SELECTION_CRITERIA)
@@ -736,8 +752,9 @@ class TransferConfig:
 
         _check_choice("method", self.method, tuple(METHODS))
         method = METHODS[self.method]
-        if "closed-loop" in self.selection.scored and not (method.inverse_models or method.forward_model):
-            raise ValueError(f"selection: 'closed-loop' reads the translated transitions with the source's inverse or forward "
+        reading = [c for c in ("closed-loop", "effect-realism") if c in self.selection.computed]
+        if reading and not (method.inverse_models or method.forward_model):
+            raise ValueError(f"selection: {reading[0]!r} reads the translated transitions with the source's inverse or forward "
                              f"model, and method {self.method!r} trains neither; choose 'unpaired', 'realism' or 'target-return'")
 
     def resolved_effect_loss(self) -> str:

@@ -274,11 +274,16 @@ def source_reference(env: gym.Env, policy: Policy, episodes: int, seed: int, ref
     :func:`typical_episodes` keeps by their source return: the source's own reward, which a
     transfer may read; no target reward enters).
     """
+    return np.concatenate(source_reference_episodes(env, policy, episodes, seed, reference))
+
+
+def source_reference_episodes(env: gym.Env, policy: Policy, episodes: int, seed: int, reference: str = "all") -> list[np.ndarray]:
+    """:func:`source_reference`'s states episode by episode, each ``[steps, dim]``."""
     if reference not in REALISM_REFERENCES:
         raise ValueError(f"reference must be one of {REALISM_REFERENCES}, got {reference!r}")
     own = visited_episodes(env, policy, episodes, seed)
     keep = typical_episodes([e.ret for e in own]) if reference == "typical" else np.ones(len(own), dtype=bool)
-    return np.concatenate([e.states for e, k in zip(own, keep) if k])
+    return [e.states for e, k in zip(own, keep) if k]
 
 
 def state_realism(translated: np.ndarray, source: np.ndarray, drop: slice | Sequence[int] | None = None, min_std: float = 1e-6) -> float:

@@ -566,7 +566,7 @@ def fit_members(
     if base.rounds.rounds and policy is None:
         raise ValueError(f"rounds.rounds={base.rounds.rounds}: policy-data rounds run the source policy; give fit(policy=...)")
     scoring_env = source_env = None
-    rollout_criteria = [c for c in base.selection.scored if c in ROLLOUT_CRITERIA]
+    rollout_criteria = [c for c in base.selection.computed if c in ROLLOUT_CRITERIA]
     if rollout_criteria:
         if policy is None:
             raise ValueError(f"selection criterion {rollout_criteria[0]!r} needs fit(policy=...)")
@@ -755,18 +755,25 @@ def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, tar
 def _realism_scores(config: TransferConfig, policy: Any, source_env: gym.Env, target_env: gym.Env,
                     criteria: Sequence[str]) -> Callable[[Any], dict[str, float]]:
     """``maps -> {criterion: score}``: :func:`realism_scorer` for several distances, from one rollout of each maps."""
-    from morphtransfer.evaluation import REALISM_MEASURES, source_reference, visited_states
+    from morphtransfer.evaluation import REALISM_MEASURES, source_reference_episodes, visited_episodes
+    from morphtransfer.pairing import effect_realism
     from morphtransfer.wrapper import CrossDomainTransferWrapper
 
     for criterion in criteria:
-        if criterion not in REALISM_MEASURES:
-            raise ValueError(f"realism criterion {criterion!r} is not one of {sorted(REALISM_MEASURES)}")
+        if criterion not in REALISM_CRITERIA:
+            raise ValueError(f"realism criterion {criterion!r} is not one of {list(REALISM_CRITERIA)}")
     sel, seed = config.selection, rollout_seed_of(config)
-    source_states = source_reference(source_env, policy, sel.realism_episodes, seed, sel.realism_reference)  # once: what translations should look like
+    # once: what translations should look like
+    home = source_reference_episodes(source_env, policy, sel.realism_episodes, seed, sel.realism_reference)
+    source_states = np.concatenate(home)
 
     def scores(maps: Any) -> dict[str, float]:
-        translated = visited_states(CrossDomainTransferWrapper(target_env, maps), policy, episodes=sel.realism_episodes, seed=seed)
-        return {c: REALISM_MEASURES[c](translated, source_states, drop=sel.realism_drop or None) for c in criteria}
+        episodes = [e.states for e in visited_episodes(CrossDomainTransferWrapper(target_env, maps), policy, sel.realism_episodes, seed)]
+        translated = np.concatenate(episodes)
+        out = {c: REALISM_MEASURES[c](translated, source_states, drop=sel.realism_drop or None) for c in criteria if c in REALISM_MEASURES}
+        if "effect-realism" in criteria:
+            out["effect-realism"] = effect_realism(maps, policy, episodes, home)
+        return out
 
     return scores
 

@@ -620,6 +620,30 @@ def transition_effect_error(maps: Any, x_t: np.ndarray, x_next: np.ndarray, a_t:
                      "the closed-loop effect error cannot read their transitions")
 
 
+def episodes_effect_error(maps: Any, policy: Any, episodes: Sequence[np.ndarray]) -> float:
+    """:func:`transition_effect_error` of every within-episode transition of source-side ``episodes`` (each ``[steps,
+    dim]``: translated states G(y_t), or the source policy's own), with the actions the source ``policy`` takes on them."""
+    from morphtransfer.evaluation import predict_batch
+
+    x_t = np.concatenate([e[:-1] for e in episodes]).astype(np.float32)
+    x_next = np.concatenate([e[1:] for e in episodes]).astype(np.float32)
+    if not len(x_t):
+        raise ValueError("the episodes were too short to read any transition")
+    return transition_effect_error(maps, x_t, x_next, predict_batch(policy, x_t, True))
+
+
+def effect_realism(maps: Any, policy: Any, translated: Sequence[np.ndarray], home: Sequence[np.ndarray]) -> float:
+    """``|log(e_translated / e_home)|``: how far the effect error of the transferred policy's translated episodes is from
+    the same maps' error on the source policy's own episodes in the source (lower is better; no reward is read).
+
+    Both are :func:`episodes_effect_error`. The models are fitted on random-action data and read a running robot's
+    transitions worse than random ones, so a low error alone favours translations that move unlike the source
+    policy; measured against home, a transfer that moves as the source policy does scores best
+    (results/README.md, "Which score ranks the swimmer's checkpoints").
+    """
+    return abs(float(np.log(episodes_effect_error(maps, policy, translated) / episodes_effect_error(maps, policy, home))))
+
+
 def discover_action_prior(source: Any, target: Any, policy: Any, config: Any = None, seed: int | None = None,
                           candidates: Sequence[ActionPriorConfig] | None = None, episodes: int = 5,
                           progress: bool = True, device: str = "cpu", method: str = "ecc-prior") -> tuple[DiscoveredPairing, list[Any]]:

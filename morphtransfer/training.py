@@ -26,7 +26,7 @@ import torch
 from tqdm.auto import tqdm
 
 from morphtransfer import losses
-from morphtransfer.config import REALISM_CRITERIA, InverseDynamicsConfig, TransferConfig
+from morphtransfer.config import RANK_SUM_CRITERIA, REALISM_CRITERIA, InverseDynamicsConfig, TransferConfig
 from morphtransfer.data import DatasetError, Normalizer, Transitions
 from morphtransfer.methods import LOSS_TERMS, NOISE, Batch, LossOptions, Method, TransferModel, discriminators_loss, weighted_loss
 from morphtransfer.nets import ForwardModel, InverseDynamics, MemberLinear
@@ -253,6 +253,14 @@ def unpaired_criterion(model: TransferModel, method: Method, batch: Batch, optio
     return float(score)
 
 
+def rank_sum(*scores: Sequence[float]) -> np.ndarray:
+    """The sum of each score's ranks over the same candidates (1 the lowest; ties share their mean rank; a score that is
+    not a number ranks last): scores on different scales weighed alike, lower is better."""
+    from scipy.stats import rankdata
+
+    return np.sum([rankdata(np.where(np.isfinite(s), s, np.inf)) for s in np.asarray(scores, dtype=float)], axis=0)
+
+
 def _member_rows(model: TransferModel) -> list[str]:
     """State-dict keys whose first axis is the member."""
     return [f"{name}.{p}" for name, layer in model.named_modules() if isinstance(layer, MemberLinear) for p in ("weight", "bias")]
@@ -265,6 +273,8 @@ def selection_summary(criterion: str, best: Mapping[str, Any], seed: int) -> dic
            "chosen": best["at"], "seed": seed}
     if not scored:
         return out
+    if criterion in RANK_SUM_CRITERIA:  # a rank within this fit: its parts' scores compare with other fits'
+        out["parts"] = best["parts"]
     if criterion == "target-return":
         out["best_target_return"] = -best["score"]  # scores are negated returns
     elif criterion in REALISM_CRITERIA:
@@ -309,8 +319,9 @@ def fit_maps(
     # Choice fields were checked when the config was built (morphtransfer.config); these depend on the call.
     scorers = dict(scorers or {})
     needs = {"target-return": "a source policy and the target env", "realism": "a source policy and both envs",
-             "realism-nearest": "a source policy and both envs", "closed-loop": "a source policy and the target env"}
-    for name in selection.scored:
+             "realism-nearest": "a source policy and both envs", "effect-realism": "a source policy and both envs",
+             "closed-loop": "a source policy and the target env"}
+    for name in selection.computed:
         if name in needs and name not in scorers:
             raise ValueError(f"selection criterion {name!r} needs {needs[name]}")
     holdouts_given = source_holdouts is not None and target_holdouts is not None and all(map(len, [*source_holdouts, *target_holdouts]))
@@ -380,6 +391,9 @@ def fit_maps(
     best_states = {name: copy.deepcopy(model.state_dict()) for name in selection.scored}
     bests = {name: [{"score": math.inf, "at": None} for _ in seeds] for name in selection.scored}
     best_state, best = best_states[selection.criterion], bests[selection.criterion]
+    # a rank sum chooses once every checkpoint is scored, so it keeps every checkpoint's member rows
+    ranked = [name for name in selection.scored if name in RANK_SUM_CRITERIA]
+    kept: list[list[dict[str, torch.Tensor]]] = [[] for _ in seeds]
     last_good = copy.deepcopy(model.state_dict())
     global_step = 0
 
@@ -403,13 +417,17 @@ def fit_maps(
         state = None
         for k in range(len(seeds)):
             member = model if len(seeds) == 1 else model.member(k)
-            scores = {name: score_of(name, k, member) for name in selection.scored}
-            score = scores[selection.criterion]
+            scores = {name: score_of(name, k, member) for name in selection.computed}
+            score = scores.get(selection.criterion)  # a rank sum's is known at the end
             record: dict[str, Any] = {"step": global_step, "where": where, "selection_score": score}
-            if selection.record:
+            if selection.record or ranked:
                 record["scores"] = scores
             reports[k].history.append(record)
-            for name, value in scores.items():
+            if ranked:
+                state = state or model.state_dict()
+                kept[k].append({key: state[key][k].clone() for key in rows})
+            for name in selection.scored:
+                value = scores.get(name, math.inf)
                 if value < bests[name][k]["score"]:
                     bests[name][k] = {"score": value, "at": {"step": global_step, "where": where}}
                     state = state or model.state_dict()
@@ -487,6 +505,22 @@ def fit_maps(
             if progress:
                 print(f"{label}: {rate:.0f} grad steps/s, {throughput['transitions_per_s']:.0f} transitions/s ({len(seeds)} seed(s))")
 
+    for name in ranked:
+        parts = RANK_SUM_CRITERIA[name]
+        for k in range(len(seeds)):
+            checkpoints = [r for r in reports[k].history if "where" in r]
+            if not checkpoints:
+                continue
+            sums = rank_sum(*([c["scores"][p] for c in checkpoints] for p in parts))
+            i = int(np.argmin(sums))
+            bests[name][k] = {"score": float(sums[i]), "at": {"step": checkpoints[i]["step"], "where": checkpoints[i]["where"]},
+                              "parts": {p: checkpoints[i]["scores"][p] for p in parts}}
+            for key in rows:
+                best_states[name][key][k] = kept[k][i][key]
+            for c, value in zip(checkpoints, sums):
+                c["scores"][name] = float(value)
+                if name == selection.criterion:
+                    c["selection_score"] = float(value)
     recorded = [name for name in selection.record if name != selection.criterion]
     if recorded:
         final = copy.deepcopy(model.state_dict())

@@ -113,6 +113,21 @@ def test_public_code_preset_runs_ecc_prior_with_the_l1_effect(tmp_path):
     assert results["method"] == "ecc-prior" and saved["train"]["effect_loss"] == "l1"
 
 
+def test_a_rank_sum_criterion_picks_the_seed_whose_parts_rank_first_among_the_seeds(tmp_path):
+    """The rank sum ranks a fit's own checkpoints; over a run's seeds, the ranks of its parts' scores among the seeds."""
+    from morphtransfer.training import rank_sum
+
+    out = tmp_path / "run"
+    assert main(["transfer", "pointmass-linear", "--seeds", "0-2", "--out", str(out), *SETS,
+                 "--set", "selection.criterion=effect-realism+realism-nearest", "--set", "selection.realism_episodes=1"]) == 0
+    summary = json.loads((out / "results.json").read_text())
+    parts = [[r["selection"]["parts"][p] for r in summary["per_seed"]] for p in ("effect-realism", "realism-nearest")]
+    sums = rank_sum(*parts).tolist()
+    pick = summary["over_seeds"]["picked"]
+    assert pick["by"] == "effect-realism+realism-nearest" and pick["score"] == min(sums) and pick["seed"] == sums.index(min(sums))
+    assert pick["return_mean"] == summary["per_seed"][pick["seed"]]["return_mean"]
+
+
 def test_transfer_with_several_seeds_writes_each_seed_and_the_summary(tmp_path):
     out = tmp_path / "run"
     assert main(["transfer", "pointmass-linear", "--seeds", "0-1", "--out", str(out), *SETS,

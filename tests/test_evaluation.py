@@ -209,6 +209,83 @@ def test_realism_criteria_share_one_rollout_per_checkpoint(monkeypatch):
         assert len({h["scores"][name] for h in checkpoints}) == len(checkpoints)
 
 
+def test_rank_sum_by_hand():
+    """Each score's ranks (1 the lowest, ties their mean, a non-number last), summed."""
+    from morphtransfer.training import rank_sum
+
+    assert rank_sum([3.0, 1.0, 2.0], [10.0, 30.0, 20.0]).tolist() == [4.0, 4.0, 4.0]
+    assert rank_sum([1.0, 1.0, 5.0], [0.3, 0.2, 0.1]).tolist() == [1.5 + 3, 1.5 + 2, 3 + 1]
+    assert rank_sum([1.0, np.nan, 2.0, np.inf]).tolist() == [1.0, 3.5, 2.0, 3.5]
+
+
+def test_effect_realism_ranks_the_true_maps_above_wrong_ones():
+    """On the synthetic pair: G*'s translated transitions are read by the source's inverse model as the source policy's
+    own are (effect realism near 0); a swapped or mirrored G's are not. The maps that read them are a fit's."""
+    from morphtransfer.evaluation import visited_episodes
+    from morphtransfer.maps import fit
+    from morphtransfer.pairing import effect_realism, episodes_effect_error
+
+    fitted, _ = fit(SOURCE_ID, TARGET_ID, config=tiny_config("inverse_dynamics.steps=1500"), progress=False)
+    lin = find_linear_env(gym.make(TARGET_ID))
+    both = (spaces(SOURCE_ID), spaces(TARGET_ID))
+    h = lambda x, a: lin.true_target_action(a)  # noqa: E731
+    policy = PointMassController()
+    home = [e.states for e in visited_episodes(gym.make(SOURCE_ID), policy, episodes=4, seed=7)]
+
+    def translated(g) -> list[np.ndarray]:
+        return [e.states for e in visited_episodes(CrossDomainTransferWrapper(gym.make(TARGET_ID), FunctionMaps(*both, g, h)), policy, 4, 100)]
+
+    right = effect_realism(fitted, policy, translated(lin.true_source_state), home)
+    swapped = effect_realism(fitted, policy, translated(lambda y: lin.true_source_state(y)[..., [1, 0, 3, 2]]), home)
+    mirrored = effect_realism(fitted, policy, translated(lambda y: lin.true_source_state(y) * np.array([1.0, -1.0, 1.0, -1.0])), home)
+    assert right < 0.3 and swapped > right + 0.5 and mirrored > right + 0.5, (right, swapped, mirrored)
+    assert effect_realism(fitted, policy, home, home) == 0.0
+    # |log| of the two errors, each that of the within-episode transitions alone
+    errors = [episodes_effect_error(fitted, policy, e) for e in (translated(lin.true_source_state), home)]
+    assert right == pytest.approx(abs(np.log(errors[0] / errors[1])))
+    split = [home[0][:5], home[0][5:]]
+    assert episodes_effect_error(fitted, policy, split) != pytest.approx(episodes_effect_error(fitted, policy, [home[0]]))
+
+
+def test_the_rank_sum_criterion_keeps_the_checkpoint_its_parts_rank_first():
+    """selection.criterion=effect-realism+realism-nearest: both parts scored at every checkpoint (one rollout each),
+    the checkpoint with the lowest sum of ranks kept; its maps are that checkpoint's, scored again."""
+    from morphtransfer.evaluation import nearest_state_realism, visited_episodes
+    from morphtransfer.maps import fit
+    from morphtransfer.pairing import effect_realism
+    from morphtransfer.training import rank_sum
+
+    with pytest.raises(ValueError, match="'effect-realism' reads the translated transitions"):  # at load, before any data
+        tiny_config("method=cyclegan", "selection.criterion=effect-realism+realism-nearest")
+    policy = PointMassController()
+    config = tiny_config("selection.criterion=effect-realism+realism-nearest", "selection.realism_episodes=1",
+                         "train.select_every=20")
+    maps, report = fit(SOURCE_ID, TARGET_ID, config=config, policy=policy, progress=False)
+    checkpoints = [h for h in report.history if "selection_score" in h]
+    parts = {p: [h["scores"][p] for h in checkpoints] for p in ("effect-realism", "realism-nearest")}
+    sums = rank_sum(*parts.values())
+    assert len(checkpoints) >= 4 and len(set(sums.tolist())) > 1  # a choice to make
+    assert [h["selection_score"] for h in checkpoints] == sums.tolist()
+    k = int(np.argmin(sums))
+    selection = report.selection
+    assert selection["chosen"]["step"] == checkpoints[k]["step"] and selection["best_score"] == sums[k]
+    assert selection["parts"] == {p: v[k] for p, v in parts.items()} and selection["uses_target_reward"] is False
+    seed = config.eval.seed + 7919
+    home = [e.states for e in visited_episodes(gym.make(SOURCE_ID), policy, episodes=1, seed=seed)]
+    episodes = [e.states for e in visited_episodes(CrossDomainTransferWrapper(gym.make(TARGET_ID), maps), policy, 1, seed)]
+    assert effect_realism(maps, policy, episodes, home) == pytest.approx(parts["effect-realism"][k], rel=1e-5)
+    assert nearest_state_realism(np.concatenate(episodes), np.concatenate(home)) == pytest.approx(parts["realism-nearest"][k], rel=1e-5)
+    # recorded beside another criterion, it chooses nothing and its sums are in the history
+    _, recorded = fit(SOURCE_ID, TARGET_ID, config=tiny_config("selection.record=[effect-realism+realism-nearest]",
+                                                               "selection.realism_episodes=1"), policy=policy, progress=False)
+    marks = [h for h in recorded.history if "selection_score" in h]
+    assert [h["scores"]["effect-realism+realism-nearest"] for h in marks] == rank_sum(
+        *([h["scores"][p] for h in marks] for p in ("effect-realism", "realism-nearest"))).tolist()
+    assert recorded.selection["criterion"] == "unpaired"
+    assert recorded.selection["recorded_best"]["effect-realism+realism-nearest"]["chosen"]["step"] == marks[
+        int(np.argmin([h["scores"]["effect-realism+realism-nearest"] for h in marks]))]["step"]
+
+
 def test_recorded_criteria_are_scored_at_every_checkpoint_and_choose_nothing():
     """selection.record: the other criteria are scored beside the one that chooses, into the history alone."""
     from morphtransfer.maps import fit
