@@ -34,6 +34,7 @@ from scipy.stats import spearmanr
 
 from morphtransfer import evaluation
 from morphtransfer.config import REALISM_REFERENCES
+from morphtransfer.training import rank_sum
 
 
 def record(dump: Path, argv: list[str]) -> int:
@@ -123,19 +124,9 @@ def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndar
 
 
 def effect_realism(translated_error: np.ndarray, home_error: np.ndarray) -> np.ndarray:
-    """``|log(e_translated / e_home)|``: the closed-loop effect error of the translated episodes against the same error of
-    the source policy's own transitions in the source, read by the same maps (the models read a running robot's
-    transitions worse than random data's, so a transfer that moves as the source policy does is read about as badly as
-    the source policy is at home)."""
+    """:func:`morphtransfer.pairing.effect_realism` of errors already computed: ``|log(e_translated / e_home)|``, each
+    checkpoint's closed-loop effect error against its maps' error on the source policy's own transitions."""
     return np.abs(np.log(np.asarray(translated_error) / np.asarray(home_error)))
-
-
-def rank_sum(*scores: Any) -> np.ndarray:
-    """The sum of each score's ranks over the same checkpoints (1 the lowest; ties share their mean rank): scores on
-    different scales weighed alike."""
-    from scipy.stats import rankdata
-
-    return np.sum([rankdata(s) for s in scores], axis=0)
 
 
 def action_realism(policy: Any, translated: np.ndarray, source: np.ndarray) -> float:
@@ -163,8 +154,8 @@ def analyse(dump: Path, run: Path, episode_counts: list[int], evaluate: bool, wi
     """Every form at every episode count, per seed: Spearman with both labels, the pick, its label and evaluation.
 
     ``with_closed_loop`` adds the closed-loop effect error of the same episodes (each checkpoint's maps loaded, the
-    pair's source policy acting), alone, as :func:`effect_realism` and as the :func:`rank_sum` of that and
-    nearest-state realism."""
+    pair's source policy acting), alone, as :func:`effect_realism` and as the :func:`~morphtransfer.training.rank_sum` of that
+    and nearest-state realism (the library's ``effect-realism+realism-nearest``)."""
     import morphtransfer_envs
     from morphtransfer import load_maps, zoo
 
@@ -218,18 +209,25 @@ def _ranked(scores: np.ndarray, label: np.ndarray, own: np.ndarray, checkpoints:
 
 
 def _evaluate_picks(folder: Path, result: dict[str, Any], picks: dict[str, Any]) -> dict[str, float]:
-    """Each distinct pick's return on the run's evaluation episodes (``morphtransfer evaluate`` of its saved maps)."""
+    """Each distinct pick's return on the run's evaluation episodes (``morphtransfer evaluate`` of its saved maps, with
+    the held motors blended first where the config's table gives ``held_blend`` rows, as the run does after its pick)."""
     import contextlib
     import tempfile
 
-    from morphtransfer import cli
+    from morphtransfer import cli, load_maps
+    from morphtransfer.pairing import blend_held
 
     done: dict[int, float] = {}
     for form in picks.values():
         k = form["pick"]
         if k not in done:
             with tempfile.TemporaryDirectory() as out, contextlib.redirect_stdout(sys.stderr):
-                cli.main(["evaluate", result["pair"], "--model", str(folder / f"ck{k:02d}.pt"), "--episodes",
+                model = folder / f"ck{k:02d}.pt"
+                maps = load_maps(model)
+                if maps.config.action_prior.held_blend:
+                    model = Path(out) / "blended.pt"
+                    blend_held(maps)[0].save(model)
+                cli.main(["evaluate", result["pair"], "--model", str(model), "--episodes",
                           str(result["transfer"]["episodes"]), "--no-baselines", "--out", out])
                 done[k] = json.loads((Path(out) / "results.json").read_text())["transfer"]["return_mean"]
     return {name: done[form["pick"]] for name, form in picks.items()}
