@@ -31,11 +31,14 @@ action_prior:
 # datasets alone needs the lists: `morphtransfer pairing swimmer-4link` prints them.
 shared_state:
   derive: root
-# State realism by nearest neighbours chooses the checkpoint, over 10 episodes of the
-# transferred policy; it leaves out the torso's x and y (observation dims 0, 1), which drift
-# with the distance travelled and which the source policy does not see. It ranked the
-# swimmer's checkpoints better than the moment-matching realism (results/README.md).
+# The checkpoint is the one ranked first by the sum of its ranks under two reward-free scores
+# of 10 episodes of the transferred policy: state realism by nearest neighbours (leaving out
+# the torso's x and y, observation dims 0, 1, which drift with the distance travelled and
+# which the source policy does not see) and effect realism (the forward model's error on the
+# translated transitions against its error on the source policy's own). Nearest-state
+# realism alone ranked the swimmer's checkpoints weakly (Spearman -0.37 and -0.24 over two
+# sets of five seeds), the rank sum -0.76 and -0.73 (results/README.md, "The rank sum").
 selection:
-  criterion: realism-nearest
+  criterion: effect-realism+realism-nearest
   realism_episodes: 10
   realism_drop: [0, 1]
