@@ -689,7 +689,8 @@ def _rollout_scorers(criteria: Sequence[str], config: TransferConfig, policy: An
 
     ``"target-return"``: the negated mean return (an oracle: reads target rewards);
     ``"realism"`` / ``"realism-nearest"``: :func:`realism_scorer`'s distance of the translated states
-    from the source policy's own (no reward read); ``"closed-loop"``: the closed-loop
+    from the source policy's own (no reward read); ``"effect-realism"``: on the same rollout,
+    :func:`~morphtransfer.pairing.effect_realism` (no reward read); ``"closed-loop"``: the closed-loop
     effect error on the same episodes (no reward read). All use episodes the evaluation never does.
     """
     from morphtransfer.evaluation import evaluate_transfer
@@ -746,7 +747,9 @@ def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, tar
     different maps compare; ``selection.realism_drop`` is left out. ``criterion`` names the
     distance (:data:`~morphtransfer.evaluation.REALISM_MEASURES`): ``"realism"``, per-dim
     moments (:func:`~morphtransfer.evaluation.state_realism`), or ``"realism-nearest"``,
-    state by state (:func:`~morphtransfer.evaluation.nearest_state_realism`).
+    state by state (:func:`~morphtransfer.evaluation.nearest_state_realism`); ``"effect-realism"``
+    reads the same rollouts' transitions against the source policy's own
+    (:func:`~morphtransfer.pairing.effect_realism`).
     """
     scores_of = _realism_scores(config, policy, source_env, target_env, [criterion])
     return lambda maps: scores_of(maps)[criterion]
@@ -754,7 +757,8 @@ def realism_scorer(config: TransferConfig, policy: Any, source_env: gym.Env, tar
 
 def _realism_scores(config: TransferConfig, policy: Any, source_env: gym.Env, target_env: gym.Env,
                     criteria: Sequence[str]) -> Callable[[Any], dict[str, float]]:
-    """``maps -> {criterion: score}``: :func:`realism_scorer` for several distances, from one rollout of each maps."""
+    """``maps -> {criterion: score}``: :func:`realism_scorer` for several of :data:`REALISM_CRITERIA`, from one rollout
+    of each maps."""
     from morphtransfer.evaluation import REALISM_MEASURES, source_reference_episodes, visited_episodes
     from morphtransfer.pairing import effect_realism
     from morphtransfer.wrapper import CrossDomainTransferWrapper

@@ -301,8 +301,8 @@ def fit_maps(
         configs: the members' configurations; they differ in ``seed`` alone.
         sources, targets: each member's training data of each domain.
         source_holdouts, target_holdouts: each member's held-out data for the unpaired criterion.
-        scorers: the rollout criteria (``"realism"``, ``"realism-nearest"``, ``"closed-loop"``, ``"target-return"``) that
-            ``selection.criterion`` or ``selection.record`` name, each ``(member, one-member
+        scorers: the rollout scores (``"realism"``, ``"realism-nearest"``, ``"effect-realism"``, ``"closed-loop"``,
+            ``"target-return"``) that ``selection.computed`` names, each ``(member, one-member
             model) -> score``, lower is better (``"target-return"``: the negated mean
             return of the transferred policy, an oracle that reads rewards).
         progress: show progress bars and print throughput.
