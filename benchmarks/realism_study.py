@@ -113,14 +113,11 @@ def _bounds(lengths: np.ndarray) -> list[tuple[int, int]]:
 
 
 def closed_loop(maps: Any, policy: Any, translated: np.ndarray, lengths: np.ndarray) -> float:
-    """The closed-loop effect error of kept episodes (:func:`morphtransfer.pairing.transition_effect_error` of each
-    translated transition (G(y_t), a_t = pi(G(y_t)), G(y_t+1)) within an episode)."""
-    from morphtransfer.pairing import transition_effect_error
+    """The closed-loop effect error of kept episodes: :func:`morphtransfer.pairing.episodes_effect_error` of each
+    translated transition (G(y_t), a_t = pi(G(y_t)), G(y_t+1)) within an episode."""
+    from morphtransfer.pairing import episodes_effect_error
 
-    x = translated.astype(np.float32)
-    a = evaluation.predict_batch(policy, x, True).astype(np.float32)
-    first = _first_steps(lengths)
-    return transition_effect_error(maps, x[first], x[first + 1], a[first])
+    return episodes_effect_error(maps, policy, [translated[start:end] for start, end in _bounds(lengths)])
 
 
 def effect_realism(translated_error: np.ndarray, home_error: np.ndarray) -> np.ndarray:
