@@ -327,10 +327,23 @@ def _read_payload(path: str | Path) -> dict[str, Any]:
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:
-        raise CheckpointError(f"{path} is not a readable morphtransfer checkpoint ({type(exc).__name__}: {exc})") from exc
+        raise CheckpointError(f"{path} is not a readable morphtransfer checkpoint: corrupt, truncated or not written by "
+                              f"morphtransfer ({type(exc).__name__}: {_load_failure(exc)})") from exc
     if not isinstance(payload, dict):
         raise CheckpointError(f"{path} is not a morphtransfer checkpoint (found {type(payload).__name__})")
     return payload
+
+
+def _load_failure(exc: Exception) -> str:
+    """The reason in a ``torch.load`` error, without torch's advice to retry with ``weights_only=False``.
+
+    That advice would run arbitrary code from a file of unknown origin; the unpickler's own reason
+    sits between "WeightsUnpickler error:" and the pointer to the documentation.
+    """
+    text = str(exc)
+    if "WeightsUnpickler error:" in text:
+        text = text.split("WeightsUnpickler error:", 1)[1].split("Check the documentation", 1)[0]
+    return " ".join(text.split())
 
 
 def _save_payload(payload: dict[str, Any], path: str | Path) -> Path:

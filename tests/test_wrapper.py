@@ -87,6 +87,12 @@ def test_load_rejects_other_envs_and_corrupt_files(fitted, tmp_path):
     corrupt.write_bytes(path.read_bytes()[:200])
     with pytest.raises(CheckpointError, match="not a readable"):
         CrossDomainTransferWrapper.load(corrupt, gym.make(TARGET_ID))
+    # Bytes that are not a pickle at all: the unpickler's reason, not torch's advice to load unsafely.
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(bytes(range(160, 256)) * 4)
+    with pytest.raises(CheckpointError, match="corrupt, truncated or not written by morphtransfer") as raised:
+        CrossDomainTransferWrapper.load(garbage, gym.make(TARGET_ID))
+    assert "weights_only" not in str(raised.value)
     with pytest.raises(CheckpointError, match="not found"):
         CrossDomainTransferWrapper.load(tmp_path / "missing.pt", gym.make(TARGET_ID))
 
