@@ -284,8 +284,13 @@ def _made(maker: Callable[[], gym.Env], expected: tuple[gym.Space, gym.Space] | 
     return env
 
 
-def _rollouts(env: gym.Env, seeds: list[int], first_seed: int, max_steps: int | None, what: str) -> list[dict[str, np.ndarray]]:
-    """Uniformly random actions for each seed (one episode per seed: reset and action sampling)."""
+def _rollouts(env: gym.Env, seeds: list[int], first_seed: int, max_steps: int | None, what: str) -> dict[str, np.ndarray]:
+    """Uniformly random actions for each seed (one episode per seed: reset and action sampling), the episodes
+    concatenated in float32 as the dataset keeps them, with each one's ``length``.
+
+    One array a chunk, not one per episode: a large collection then holds about one copy of its data (per-episode
+    float64 arrays held several, as freed small blocks stay in the heap).
+    """
     episodes = []
     for seed in seeds:
         obs, _ = env.reset(seed=seed)
@@ -305,8 +310,10 @@ def _rollouts(env: gym.Env, seeds: list[int], first_seed: int, max_steps: int | 
             obs = next_obs
             if terminated or truncated or (max_steps is not None and steps >= max_steps):
                 break
-        episodes.append({k: np.asarray(v) for k, v in rows.items()})
-    return episodes
+        episodes.append(rows)
+    chunk = {k: np.concatenate([np.asarray(e[k], dtype=bool if k == "terminated" else np.float32) for e in episodes])
+             for k in ("obs", "actions", "next_obs", "terminated")}
+    return {**chunk, "length": np.array([len(e["obs"]) for e in episodes], dtype=np.int64)}
 
 
 def _check_finite(obs: Any, what: str, episode: int, step: int) -> None:
@@ -327,7 +334,7 @@ def _start_worker(maker_bytes: bytes, expected: tuple[gym.Space, gym.Space], wha
         _WORKER_ENV = exc
 
 
-def _worker(seeds: list[int], first_seed: int, max_steps: int | None, what: str) -> list[dict[str, np.ndarray]]:
+def _worker(seeds: list[int], first_seed: int, max_steps: int | None, what: str) -> dict[str, np.ndarray]:
     """Worker process: roll out ``seeds`` in its env (every episode is reset with its own seed)."""
     if isinstance(_WORKER_ENV, Exception):
         raise _WORKER_ENV
@@ -410,7 +417,7 @@ def collect(
     chunk = max(1, min(50, episodes // max(1, workers * 4) or 1))
     chunks = [seeds[i : i + chunk] for i in range(0, episodes, chunk)]
     bar = tqdm(total=episodes, desc=f"collect {what}", unit="ep", disable=not progress, dynamic_ncols=True)
-    results: list[list[dict[str, np.ndarray]]] = []
+    results: list[dict[str, np.ndarray]] = []
     if workers > 1 and len(chunks) > 1:
         assert maker is not None
         payload = cloudpickle.dumps(maker)  # factories may be lambdas or closures, as SB3's SubprocVecEnv takes
@@ -419,7 +426,7 @@ def collect(
             jobs = [pool.submit(_worker, c, seed, max_episode_steps, what) for c in chunks]
             for job in jobs:
                 results.append(job.result())
-                bar.update(len(results[-1]))
+                bar.update(len(results[-1]["length"]))
     else:
         # A factory is called a second time here, so that one whose envs differ is caught with one worker too.
         rollout_env = probe if maker is None else _made(maker, (probe.observation_space, probe.action_space), what)
@@ -431,7 +438,8 @@ def collect(
     bar.close()
     if maker is not None:
         probe.close()
-    flat = [ep for part in results for ep in part]
+    lengths = np.concatenate([part["length"] for part in results])
+    episode = np.repeat(np.arange(len(lengths), dtype=np.int32), lengths)
     meta = {
         "env_id": env if isinstance(env, str) else None,
         "env": what,
@@ -445,13 +453,24 @@ def collect(
         "versions": library_versions(),
     }
     return Transitions(
-        obs=np.concatenate([e["obs"] for e in flat]).astype(np.float32),
-        actions=np.concatenate([e["actions"] for e in flat]).astype(np.float32),
-        next_obs=np.concatenate([e["next_obs"] for e in flat]).astype(np.float32),
-        episode=np.concatenate([np.full(len(e["obs"]), i, dtype=np.int32) for i, e in enumerate(flat)]),
-        terminated=np.concatenate([e["terminated"] for e in flat]).astype(bool),
+        obs=_concatenated(results, "obs"),
+        actions=_concatenated(results, "actions"),
+        next_obs=_concatenated(results, "next_obs"),
+        episode=episode,
+        terminated=_concatenated(results, "terminated"),
         meta=meta,  # its std_floor is what __post_init__ fits the normaliser with
     )
+
+
+def _concatenated(chunks: list[dict[str, np.ndarray]], key: str) -> np.ndarray:
+    """One array of every chunk's ``key``, each chunk's copy freed as it is read (the peak is one copy, not two)."""
+    out = np.empty((sum(len(c[key]) for c in chunks), *chunks[0][key].shape[1:]), dtype=chunks[0][key].dtype)
+    row = 0
+    for c in chunks:
+        part = c.pop(key)
+        out[row:row + len(part)] = part
+        row += len(part)
+    return out
 
 
 def strict_json(value: Any) -> Any:
