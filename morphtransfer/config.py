@@ -752,10 +752,12 @@ class TransferConfig:
 
         _check_choice("method", self.method, tuple(METHODS))
         method = METHODS[self.method]
-        reading = [c for c in ("closed-loop", "effect-realism") if c in self.selection.computed]
+        reads_transitions = ("closed-loop", "effect-realism")
+        reading = [c for c in reads_transitions if c in self.selection.computed]
         if reading and not (method.inverse_models or method.forward_model):
+            usable = [c for c in SELECTION_CRITERIA if not set(reads_transitions) & set(RANK_SUM_CRITERIA.get(c, (c,)))]
             raise ValueError(f"selection: {reading[0]!r} reads the translated transitions with the source's inverse or forward "
-                             f"model, and method {self.method!r} trains neither; choose 'unpaired', 'realism' or 'target-return'")
+                             f"model, and method {self.method!r} trains neither; choose one of {usable}")
 
     def resolved_effect_loss(self) -> str:
         """``train.effect_loss``, with ``"auto"`` read as the method's own (``"kl"`` or ``"l1"``)."""
