@@ -1,6 +1,6 @@
 # The paper's Table III: the effect of dataset size (random-action trajectories per
 # robot) on halfcheetah-3leg, ECC as the public code trains it, 5 seeds. 20k trajectories
-# are 20M transitions per robot (~5 GB of float32 for both): the last rows need the memory.
+# are 20M transitions per robot (~8.4 GB of float32 for both): the last rows need the memory.
 #   morphtransfer bench benchmarks/table3.yaml --workers 2
 name: table3
 pairs: [halfcheetah-3leg]

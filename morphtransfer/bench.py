@@ -351,7 +351,7 @@ def cached_domain(env_id: str, role: str, seed: int, data: DataConfig, folder: s
     plain fit.
     """
     from morphtransfer.data import Transitions
-    from morphtransfer.domains import Domain, as_domain
+    from morphtransfer.domains import as_domain
 
     domain = as_domain(env_id, role)
     if folder is None:
@@ -359,23 +359,25 @@ def cached_domain(env_id: str, role: str, seed: int, data: DataConfig, folder: s
     ident = {"format": DATA_FORMAT, "env": env_id, "episodes": data.episodes, "seed": seed,
              "max_episode_steps": data.max_episode_steps, "std_floor": data.std_floor}
     path = Path(folder) / f"{hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:16]}.npz"
-    transitions = None
     if path.exists():
         try:
-            transitions = Transitions.load(path)
+            transitions = Transitions.load(path)  # read now, so that a damaged file is collected again
         except Exception as exc:  # noqa: BLE001 - a damaged cache file is collected again
             print(f"warning: cached dataset {path} could not be read ({type(exc).__name__}: {exc}); collecting it again")
-    if transitions is None:
-        transitions = domain.transitions(data.episodes, seed, workers=data.workers, max_episode_steps=data.max_episode_steps,
-                                         std_floor=data.std_floor, progress=False)
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f"tmp-{os.getpid()}-{path.name}")
-            transitions.save(tmp)
-            os.replace(tmp, path)
-        except OSError as exc:
-            print(f"warning: dataset cache {path.parent} not writable ({exc}); the dataset is not kept")
-    return Domain(domain.name, domain.observation_space, domain.action_space, env=domain.env, data=transitions)
+        else:
+            del transitions  # the fit reads it again: nothing holds the arrays outside the fit
+            return dataclasses.replace(domain, data_file=path)
+    transitions = domain.transitions(data.episodes, seed, workers=data.workers, max_episode_steps=data.max_episode_steps,
+                                     std_floor=data.std_floor, progress=False)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"tmp-{os.getpid()}-{path.name}")
+        transitions.save(tmp)
+        os.replace(tmp, path)
+    except OSError as exc:
+        print(f"warning: dataset cache {path.parent} not writable ({exc}); the dataset is not kept")
+        return dataclasses.replace(domain, data=transitions)
+    return dataclasses.replace(domain, data_file=path)
 
 
 def shares_fit(run: Run) -> Run | None:

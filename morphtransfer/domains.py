@@ -17,6 +17,7 @@ given (evaluation needs it).
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -41,6 +42,9 @@ class Domain:
         observation_space, action_space: 1-D Boxes.
         env: an env ID, instance or factory (``None`` for data alone).
         data: a dataset given up front (``None``: collect from ``env``).
+        data_file: a dataset file (:meth:`Transitions.save`'s format) read each time the data is asked
+            for, so that nothing holds its arrays outside a fit (a bench's cached datasets); used
+            where ``data`` is ``None``.
     """
 
     name: str
@@ -48,12 +52,15 @@ class Domain:
     action_space: gym.spaces.Box
     env: EnvLike | None = None
     data: Transitions | None = None
+    data_file: Path | None = None
 
     def transitions(self, episodes: int, seed: int, workers: int = 1, max_episode_steps: int | None = None,
                     std_floor: float = 1e-3, progress: bool = True) -> Transitions:
         """The given dataset, or ``episodes`` random-action episodes collected from the env."""
         if self.data is not None:
             return self.data
+        if self.data_file is not None:
+            return Transitions.load(self.data_file)
         assert self.env is not None
         return collect(self.env, episodes, seed=seed, workers=workers, max_episode_steps=max_episode_steps,
                        std_floor=std_floor, progress=progress)
@@ -149,5 +156,5 @@ def as_domain(obj: DomainLike, role: str) -> Domain:
 def with_env(domain: Domain, env: gym.Env | None) -> Domain:
     """``domain``, with ``env`` for evaluation where the domain is data alone."""
     if domain.env is None and env is not None:
-        return Domain(domain.name, domain.observation_space, domain.action_space, env=env, data=domain.data)
+        return dataclasses.replace(domain, env=env)
     return domain

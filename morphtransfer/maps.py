@@ -20,6 +20,7 @@ import contextlib
 import copy
 import dataclasses
 import hashlib
+from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -616,30 +617,46 @@ def fit_members(
 
     d = base.data
     kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)
-    data = []
-    collected: dict[tuple[int, int], Transitions] = {}  # members with the same domain and seed share one dataset
+    # Each dataset is split into train and held-out episodes as it comes, and let go once no later member shares it
+    # (members with the same domain and seed share one): a large fit holds its data about once, not twice. The
+    # policy-data rounds refine on the whole datasets, so they keep them.
+    keep_whole = bool(base.rounds.rounds)
+    wanted = [tuple(zip((src_k, tgt_k), dataset_seeds(c))) for c, src_k, tgt_k in zip(configs, sources, targets)]
+    uses = Counter((id(domain), seed) for member in wanted for domain, seed in member)
+    collected: dict[tuple[int, int], Transitions] = {}
 
     def transitions(domain: Domain, seed: int) -> Transitions:
-        if (id(domain), seed) not in collected:
-            collected[id(domain), seed] = domain.transitions(d.episodes, seed, **kw)
-        return collected[id(domain), seed]
+        key = (id(domain), seed)
+        if key not in collected:
+            collected[key] = domain.transitions(d.episodes, seed, **kw)
+        uses[key] -= 1
+        return collected[key] if uses[key] or keep_whole else collected.pop(key)
 
-    for c, src_k, tgt_k in zip(configs, sources, targets):
-        source_seed, target_seed = dataset_seeds(c)
-        source_data, target_data = transitions(src_k, source_seed), transitions(tgt_k, target_seed)
-        source_data.check_spaces(*spaces[0], "source")
-        target_data.check_spaces(*spaces[1], "target")
-        if init is not None:  # the init's networks work in the init's normalised units
-            source_data = dataclasses.replace(source_data, normalizer=init.source_normalizer)
-            target_data = dataclasses.replace(target_data, normalizer=init.target_normalizer)
-        data.append((source_data, target_data))
+    splits: list[tuple[tuple[Transitions, Transitions], ...]] = []  # member k's ((source train, held-out), (target ...))
+    normalizers: list[tuple[Normalizer, ...]] = []
+    whole: list[tuple[Transitions | None, ...]] = []  # for the rounds alone
+    init_normalizers = (None, None) if init is None else (init.source_normalizer, init.target_normalizer)
+    for c, member in zip(configs, wanted):
+        split_k, norm_k, whole_k = [], [], []
+        for (domain, seed), role, space, split_seed, init_norm in zip(member, ("source", "target"), spaces, (c.seed, c.seed + 1),
+                                                                       init_normalizers):
+            data_k = transitions(domain, seed)
+            data_k.check_spaces(*space, role)
+            if init_norm is not None:  # the init's networks work in the init's normalised units
+                data_k = dataclasses.replace(data_k, normalizer=init_norm)
+            split_k.append(data_k.split(d.holdout_fraction, seed=split_seed))
+            norm_k.append(data_k.normalizer)
+            whole_k.append(data_k if keep_whole else None)
+            del data_k  # before the next dataset is read
+        splits.append(tuple(split_k))
+        normalizers.append(tuple(norm_k))
+        whole.append(tuple(whole_k))
 
-    model.set_shared_state(base.shared_state, [s.normalizer for s, _ in data], [t.normalizer for _, t in data])
+    model.set_shared_state(base.shared_state, [s for s, _ in normalizers], [t for _, t in normalizers])
 
     def maps_of(k: int, member: TransferModel) -> TransferMaps:
-        return TransferMaps(member, configs[k], *spaces, data[k][0].normalizer, data[k][1].normalizer, names=(src.name, tgt.name))
+        return TransferMaps(member, configs[k], *spaces, *normalizers[k], names=(src.name, tgt.name))
 
-    splits = [(s.split(d.holdout_fraction, seed=c.seed), t.split(d.holdout_fraction, seed=c.seed + 1)) for (s, t), c in zip(data, configs)]
     def members() -> list[TransferMaps]:
         return [maps_of(k, model if len(seeds) == 1 else model.member(k)) for k in range(len(seeds))]
 
@@ -658,7 +675,7 @@ def fit_members(
         if base.rounds.rounds:
             from morphtransfer.rounds import refine
 
-            maps, report.rounds = refine(maps, sources[k], targets[k], data[k][0], data[k][1], policy, configs[k], progress)
+            maps, report.rounds = refine(maps, sources[k], targets[k], *whole[k], policy, configs[k], progress)
             maps.selection = dict(report.rounds[-1]["selection"])
         if blending and blend_held_motors:
             from morphtransfer.pairing import blend_held

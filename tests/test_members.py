@@ -126,3 +126,32 @@ def test_candidate_pairings_side_by_side_are_their_single_fits():
     assert not np.allclose(totals(together[0][1]), totals(together[1][1]), rtol=1e-2)  # the pairing changes the fit
     with pytest.raises(ValueError, match=r"differ only in seed and action_prior; these differ: \['train'\]"):
         fit_members(SOURCE_ID, TARGET_ID, [base, dataclasses.replace(base, train=dataclasses.replace(base.train, batch_size=8))])
+
+
+def test_a_fit_holds_no_whole_dataset_while_it_trains(tmp_path, monkeypatch):
+    """Datasets read from files are split and let go before training: only the train and held-out parts stay."""
+    import gc
+    import weakref
+
+    from morphtransfer import fit_members, maps
+    from morphtransfer.data import Transitions, collect
+    from morphtransfer.domains import as_domain
+
+    domains = []
+    for env_id, role, seed in ((SOURCE_ID, "source", 0), (TARGET_ID, "target", 1)):
+        path = collect(env_id, 20, seed=seed, progress=False).save(tmp_path / f"{role}.npz")
+        domains.append(dataclasses.replace(as_domain(env_id, role), data_file=path))
+    read, load = [], Transitions.load
+    monkeypatch.setattr(Transitions, "load", classmethod(lambda cls, path: read.append(weakref.ref(data := load(path))) or data))
+    alive_in_training, fit_maps = [], maps.fit_maps
+
+    def checking_fit_maps(*args, **kwargs):
+        gc.collect()
+        alive_in_training.extend(ref() is not None for ref in read)
+        return fit_maps(*args, **kwargs)
+
+    monkeypatch.setattr(maps, "fit_maps", checking_fit_maps)
+    base = tiny_config(*STEPS)
+    fitted = fit_members(*domains, [dataclasses.replace(base, seed=s) for s in (0, 1)], progress=False)
+    assert len(fitted) == 2 and len(read) == 4  # each member's source and target, read from their files
+    assert alive_in_training == [False] * 4
