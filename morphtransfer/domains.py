@@ -56,7 +56,8 @@ class Domain:
 
     def transitions(self, episodes: int, seed: int, workers: int = 1, max_episode_steps: int | None = None,
                     std_floor: float = 1e-3, progress: bool = True) -> Transitions:
-        """The given dataset, or ``episodes`` random-action episodes collected from the env."""
+        """The given dataset (read from ``data_file`` where that is given), or ``episodes`` random-action episodes
+        collected from the env."""
         if self.data is not None:
             return self.data
         if self.data_file is not None:

@@ -360,6 +360,23 @@ def test_the_selection_studys_rank_correlation_is_spearmans():
         assert spearman(a, b) == pytest.approx(scipy_stats.spearmanr(a, b).statistic)
 
 
+def test_the_label_ceiling_is_one_for_a_quiet_label_and_falls_with_its_noise():
+    """benchmarks/label_ceiling.py: a perfect ranking against a label whose noise swamps the spread correlates weakly."""
+    import sys
+
+    sys.path.insert(0, str(SMOKE.parent))
+    from label_ceiling import ceiling, seed_noise
+
+    returns = np.linspace(0.0, 100.0, 21)
+    rng = np.random.default_rng(0)
+    quiet, noisy, swamped = (ceiling(returns, noise, 500, rng) for noise in (0.1, 20.0, 200.0))
+    assert quiet["mean"] > 0.999 and quiet["shrink"] == pytest.approx(1.0, abs=1e-5)
+    assert 0.5 < noisy["mean"] < 0.99 and noisy["p5"] < noisy["mean"] < noisy["p95"]
+    assert swamped["shrink"] == 0.0 and abs(swamped["mean"]) < 0.2  # noise beyond the spread: nothing left to rank
+    record = {"transfer": {"episodes": 10, "return_std": 3.0}, "recorded_picks": {"realism": {"return_std": 4.0}}}
+    assert seed_noise(record) == (pytest.approx(np.sqrt(12.5)), 20)
+
+
 def test_the_checkpoint_study_reads_recorded_scores_and_picks_by_each(tmp_path):
     """benchmarks/checkpoint_study.py on two hand-made seeds: its correlations, picks and regrets by hand."""
     import json
