@@ -375,9 +375,10 @@ def _bench_cells(name: str) -> list[dict]:
 
 
 def table1_table() -> list[str]:
-    """Table I as far as it is made (``results/bench/table1/results.json``, reward-free selection): per cell the mean
-    ± std over the seeds run, how many, and the paper's number with ours / paper."""
-    cells = _bench_cells("table1")
+    """Table I as far as it is made (``results/bench/table1/results.json``, then the arm pairs' rows of
+    ``results/bench/arms/results.json`` where that bench has run; reward-free selection): per cell the mean ± std over
+    the seeds run, how many, the success rate where the task has one, and the paper's number with ours / paper."""
+    cells = _bench_cells("table1") + (_bench_cells("arms") if (RESULTS / "bench" / "arms" / "results.json").exists() else [])
     by = {(c["pair"], c["method"]): c for c in cells if c["criterion"] in ("unpaired", "none") and not c["variant"]}
     pairs = list(dict.fromkeys(c["pair"] for c in cells))
     rows = ["| pair | oracle | holding still | " + " | ".join(TABLE1_METHODS.values()) + " |",
@@ -394,6 +395,8 @@ def table1_table() -> list[str]:
                 row.append(f"{c['mean']:.1f}")
                 continue
             text = f"{c['mean']:.1f} ± {c['std']:.1f} ({c['n_seeds']} seed{'s' if c['n_seeds'] > 1 else ''})"
+            if c.get("success_rate") is not None:
+                text += f", success {c['success_rate']:.0%}"
             if c.get("paper") is not None:  # a ratio only means something against a positive return
                 text += f"; paper {c['paper']:g}" + (f", ×{c['ours_over_paper']:.2f}" if c["paper"] > 0 else "")
             row.append(text)

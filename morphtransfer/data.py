@@ -111,21 +111,29 @@ class Transitions:
         """Mask of the transitions added to random-action data (policy rollouts, ``morphtransfer.rounds.merged``)."""
         return np.isin(self.episode, np.asarray(self.meta.get("added_episodes", []), dtype=self.episode.dtype))
 
-    def split(self, holdout_fraction: float, seed: int = 0) -> tuple[Transitions, Transitions]:
-        """Split by whole episodes into (train, held-out); both keep this normaliser."""
+    def split(self, holdout_fraction: float, seed: int = 0, *, consume: bool = False) -> tuple[Transitions, Transitions]:
+        """Split by whole episodes into (train, held-out); both keep this normaliser.
+
+        With ``consume``, each of this dataset's arrays is let go as soon as its two parts are copied, and this
+        object is left with no transitions: a dataset nothing else holds is then in memory about once during the
+        split, not twice (at 20,000 cheetah episodes a robot, gigabytes).
+        """
         episodes = np.unique(self.episode)
         rng = np.random.default_rng(seed)
         n_hold = int(round(holdout_fraction * len(episodes)))
         n_hold = min(max(n_hold, 1 if holdout_fraction > 0 and len(episodes) > 1 else 0), len(episodes) - 1)
         held = rng.choice(episodes, size=n_hold, replace=False)
         mask = np.isin(self.episode, held)
-        return self._subset(~mask), self._subset(mask)
-
-    def _subset(self, mask: np.ndarray) -> Transitions:
-        return Transitions(
-            self.obs[mask], self.actions[mask], self.next_obs[mask], self.episode[mask],
-            self.terminated[mask], dict(self.meta), self.normalizer,
-        )
+        parts: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for name in ("obs", "actions", "next_obs", "episode", "terminated"):
+            array = getattr(self, name)
+            parts[name] = (array[~mask], array[mask])
+            if consume:  # a new empty array: a view such as array[:0] would keep the whole buffer alive
+                setattr(self, name, np.empty((0, *array.shape[1:]), dtype=array.dtype))
+            del array
+        train, held_out = ({name: pair[i] for name, pair in parts.items()} for i in (0, 1))
+        return (Transitions(**train, meta=dict(self.meta), normalizer=self.normalizer),
+                Transitions(**held_out, meta=dict(self.meta), normalizer=self.normalizer))
 
     def save(self, path: str | Path) -> Path:
         """Write the documented ``.npz`` format (atomically)."""

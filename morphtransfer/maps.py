@@ -618,19 +618,22 @@ def fit_members(
     d = base.data
     kw = dict(workers=d.workers, max_episode_steps=d.max_episode_steps, std_floor=d.std_floor, progress=progress)
     # Each dataset is split into train and held-out episodes as it comes, and let go once no later member shares it
-    # (members with the same domain and seed share one): a large fit holds its data about once, not twice. The
-    # policy-data rounds refine on the whole datasets, so they keep them.
+    # (members with the same domain and seed share one), array by array as its last split copies it: a large fit
+    # holds its data about once, not twice. The policy-data rounds refine on the whole datasets, so they keep them.
     keep_whole = bool(base.rounds.rounds)
     wanted = [tuple(zip((src_k, tgt_k), dataset_seeds(c))) for c, src_k, tgt_k in zip(configs, sources, targets)]
     uses = Counter((id(domain), seed) for member in wanted for domain, seed in member)
     collected: dict[tuple[int, int], Transitions] = {}
 
-    def transitions(domain: Domain, seed: int) -> Transitions:
+    def transitions(domain: Domain, seed: int) -> tuple[Transitions, bool]:
+        """A dataset, and whether this is its last use (then nothing else holds it: a dataset the caller gave is
+        theirs)."""
         key = (id(domain), seed)
         if key not in collected:
             collected[key] = domain.transitions(d.episodes, seed, **kw)
         uses[key] -= 1
-        return collected[key] if uses[key] or keep_whole else collected.pop(key)
+        done = not uses[key] and not keep_whole
+        return (collected.pop(key) if done else collected[key]), done and domain.data is None
 
     splits: list[tuple[tuple[Transitions, Transitions], ...]] = []  # member k's ((source train, held-out), (target ...))
     normalizers: list[tuple[Normalizer, ...]] = []
@@ -640,11 +643,11 @@ def fit_members(
         split_k, norm_k, whole_k = [], [], []
         for (domain, seed), role, space, split_seed, init_norm in zip(member, ("source", "target"), spaces, (c.seed, c.seed + 1),
                                                                        init_normalizers):
-            data_k = transitions(domain, seed)
+            data_k, last_use = transitions(domain, seed)
             data_k.check_spaces(*space, role)
             if init_norm is not None:  # the init's networks work in the init's normalised units
                 data_k = dataclasses.replace(data_k, normalizer=init_norm)
-            split_k.append(data_k.split(d.holdout_fraction, seed=split_seed))
+            split_k.append(data_k.split(d.holdout_fraction, seed=split_seed, consume=last_use))
             norm_k.append(data_k.normalizer)
             whole_k.append(data_k if keep_whole else None)
             del data_k  # before the next dataset is read

@@ -63,6 +63,20 @@ def test_split_keeps_whole_episodes():
     assert train.normalizer is data.normalizer
 
 
+def test_consuming_split_gives_the_same_parts_and_lets_the_data_go():
+    data = collect("MorphTransfer/Swimmer-v0", 10, seed=0, max_episode_steps=10, progress=False)
+    kept = data.split(0.2, seed=3)
+    copy = Transitions(*(getattr(data, k).copy() for k in ("obs", "actions", "next_obs", "episode", "terminated")),
+                       meta=dict(data.meta), normalizer=data.normalizer)
+    consumed = copy.split(0.2, seed=3, consume=True)
+    for a, b in zip(kept, consumed):
+        for name in ("obs", "actions", "next_obs", "episode", "terminated"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+        assert b.normalizer is data.normalizer
+    assert len(copy) == 0 and copy.obs.shape == (0, data.obs_dim) and len(copy.terminated) == 0
+    assert len(data) == 100  # a plain split leaves the dataset as it was
+
+
 def test_unknown_env_id():
     import gymnasium as gym
 

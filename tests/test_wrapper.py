@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -117,9 +119,9 @@ def test_mismatched_data_dims(synthetic_data):
 
 def test_nan_in_data_is_rejected(synthetic_data):
     source, target = synthetic_data
-    bad = source._subset(np.ones(len(source), dtype=bool))
-    bad.obs = bad.obs.copy()
-    bad.obs[5, 1] = np.nan
+    obs = source.obs.copy()
+    obs[5, 1] = np.nan
+    bad = dataclasses.replace(source, obs=obs)
     wrapper = CrossDomainTransferWrapper(gym.make(TARGET_ID), SOURCE_ID, config=tiny_config())
     with pytest.raises(DatasetError, match="NaN"):
         wrapper.fit(bad, target, progress=False)
