@@ -74,6 +74,8 @@ def test_consuming_split_gives_the_same_parts_and_lets_the_data_go():
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
         assert b.normalizer is data.normalizer
     assert len(copy) == 0 and copy.obs.shape == (0, data.obs_dim) and len(copy.terminated) == 0
+    # no view of the old arrays stays behind: a view would keep the whole buffer in memory
+    assert all(getattr(copy, k).base is None for k in ("obs", "actions", "next_obs", "episode", "terminated"))
     assert len(data) == 100  # a plain split leaves the dataset as it was
 
 
