@@ -27,6 +27,8 @@ RESULTS = REPO / "results"
 
 #: Table I of the paper (5 seeds x 10 episodes, target-return selection): ECC mean, std, oracle.
 PAPER_ECC = {"halfcheetah-3leg": (1981, 73, 6773), "swimmer-4link": (207, 22, 302), "ant-5leg": (872, 78, 4320)}
+#: The robot-arm pairs, whose Table I rows come from their own bench (``benchmarks/arms.yaml``).
+ARM_PAIRS = ("jaco-kinova3", "ur5e-panda")
 #: The recipe of the headline table: the public code's (`--preset public-code`), the best measured over seeds.
 HEADLINE_RECIPE = "ecc-prior-l1"
 
@@ -405,11 +407,11 @@ def table1_table() -> list[str]:
 
 
 
-def _table1_seeds(pair: str) -> Callable[[], list[str]]:
+def _table1_seeds(pair: str, bench: str = "table1") -> Callable[[], list[str]]:
     def table() -> list[str]:
-        """One pair's Table I runs per seed (``results/bench/table1/results.json``): the reward-free run's mean return,
+        """One pair's Table I runs per seed (``results/bench/<bench>/results.json``): the reward-free run's mean return,
         the target-return run's in brackets."""
-        cells = _bench_cells("table1")
+        cells = _bench_cells(bench)
         by = {(c["method"], c["criterion"]): c for c in cells if c["pair"] == pair and not c["variant"]}
         seeds = sorted({s for c in by.values() for s in c["seeds"]} | set(range(5)))
         rows = ["| method | " + " | ".join(f"seed {s}" for s in seeds) + " | reward-free: mean ± std (seeds) | target-return: mean ± std (seeds) |",
@@ -458,7 +460,8 @@ def table3_table() -> list[str]:
 
 
 TABLES = {"table1": table1_table, "table3": table3_table, "synthetic_rounds": synthetic_rounds_table, "rounds": rounds_table, "batched": batched_table, "dcc_minutes": _transfer_runs_table("dcc-minutes"), "pick_of_three": _transfer_runs_table("pick-of-three"), "ensembles": ensembles_table, "ensemble_picks": ensemble_picks_table, "discovery": discovery_table, "swimmer_discovery": swimmer_discovery_table, "runs": runs_table, "seeds": seeds_table, "headline": headline_table, "synthetic": synthetic_table,
-          **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC}}
+          **{f"table1_seeds_{p.split('-')[0]}": _table1_seeds(p) for p in PAPER_ECC},
+          **{f"arms_seeds_{p.split('-')[0]}": _table1_seeds(p, "arms") for p in ARM_PAIRS}}
 FILES = [REPO / "README.md", RESULTS / "README.md", RESULTS / "rounds" / "README.md", RESULTS / "bench" / "README.md",
          RESULTS / "dcc-minutes" / "README.md", RESULTS / "ensembles" / "README.md",
          RESULTS / "pick-of-three" / "README.md"]
